@@ -1,0 +1,79 @@
+#pragma once
+// The rasterizer interface: one forward pass writes every output channel, one backward pass
+// gives the gradients of a loss with respect to every map parameter and the camera pose.
+//
+// Conventions (see README "Rasterizer"): EWA projection of isotropic Gaussians with 0.3 px^2
+// added to the 2D covariance, 16x16 tiles, a Gaussian contributes to a pixel only inside its
+// 3-sigma ellipse (power <= 4.5), alpha = min(0.99, opacity * exp(-power)), contributions with
+// alpha < 1/255 are skipped, blending stops before the transmittance T would drop below 1e-4,
+// Gaussians whose camera-space z is below `near_plane` are culled. Background is zero.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <hierslam/camera.h>
+#include <hierslam/gaussian_map.h>
+#include <hierslam/image.h>
+
+namespace hierslam {
+
+struct RasterSettings {
+  /// Render the D semantic channels (tracking needs none of them).
+  bool render_semantics = true;
+  /// Gaussians closer than this (camera-space z, metres) are culled.
+  float near_plane = 0.05f;
+  /// OpenMP threads; 0 uses the OpenMP default.
+  int threads = 0;
+};
+
+/// Counts of one forward pass.
+struct RasterStats {
+  size_t gaussians = 0;      ///< Gaussians in the map
+  size_t visible = 0;        ///< Gaussians that survived culling
+  size_t intersections = 0;  ///< (tile, Gaussian) keys sorted
+  size_t pairs = 0;          ///< Gaussian-pixel pairs blended (passed every threshold)
+};
+
+/// Backend-private data the backward pass needs (projected Gaussians, sorted lists).
+class RasterState;
+
+struct RenderResult {
+  ImageF color;         ///< W x H x 3
+  ImageF depth;         ///< W x H x 1, blended camera-space z (not normalised by silhouette)
+  ImageF silhouette;    ///< W x H x 1, sum of alpha * T
+  ImageF semantics;     ///< W x H x D, empty unless D > 0 and render_semantics
+  ImageF final_T;       ///< W x H x 1, transmittance after the last contributor
+  ImageI32 last_index;  ///< W x H x 1, entries of the pixel's tile list visited (0 = none)
+  RasterStats stats;
+  std::shared_ptr<const RasterState> state;
+};
+
+/// dL/d(output) for each channel; an empty image means a zero gradient.
+struct RenderGradInput {
+  ImageF color, depth, silhouette, semantics;
+};
+
+/// dL/d(parameter), laid out as the map's buffers, plus dL/dxi of the pose at xi = 0 for the
+/// left update T_cw <- exp(xi^) T_cw.
+struct MapGradients {
+  std::vector<float> means, log_radii, colors, opacity_logits, semantics;
+  Vec6 pose = Vec6::Zero();
+};
+
+class Rasterizer {
+ public:
+  virtual ~Rasterizer() = default;
+  virtual std::string name() const = 0;
+  virtual RenderResult forward(const GaussianMap& map, const Camera& camera,
+                               const RasterSettings& settings) = 0;
+  /// `forward` must be the result of forward() on the same map, camera and settings.
+  virtual MapGradients backward(const GaussianMap& map, const Camera& camera,
+                                const RasterSettings& settings, const RenderResult& forward,
+                                const RenderGradInput& grad) = 0;
+};
+
+/// The OpenMP CPU backend, the reference every other backend is tested against.
+std::unique_ptr<Rasterizer> make_cpu_rasterizer();
+
+}  // namespace hierslam

@@ -1,0 +1,18 @@
+# One static library per layer, linked only to the layers it may use (see README "Layout"),
+# so that a wrong-way include fails to link. `hierslam` is all of them together.
+function(hierslam_add_layer name)
+  add_library(hierslam_${name} STATIC ${ARGN})
+  target_include_directories(hierslam_${name}
+    PUBLIC  ${PROJECT_SOURCE_DIR}/include
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+  target_compile_options(hierslam_${name} PRIVATE -Wall -Wextra)
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(raster)
+add_subdirectory(io)
+# synth and slam join once they have sources.
+
+add_library(hierslam INTERFACE)
+target_link_libraries(hierslam INTERFACE
+  hierslam_core hierslam_raster hierslam_io)

@@ -1,0 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Each test executable links only the layer it tests: hierslam_add_test(NAME LAYER sources...).
+# Where the real sample data lives; HIERSLAM_SHARED_DATA overrides it at run time and tests
+# that need it skip when neither exists.
+set(HIERSLAM_SHARED_DATA_DEFAULT "${PROJECT_SOURCE_DIR}/../shared/data")
+
+function(hierslam_add_test name layer)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE hierslam_${layer} GTest::gtest_main OpenMP::OpenMP_CXX)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_FUNCTION_LIST_DIR})
+  target_compile_definitions(${name} PRIVATE
+    HIERSLAM_SHARED_DATA_DEFAULT="${HIERSLAM_SHARED_DATA_DEFAULT}"
+    HIERSLAM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(raster)
+add_subdirectory(io)
+# add_subdirectory(synth)  (joins with its sources)
