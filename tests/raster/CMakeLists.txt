@@ -1,1 +1,1 @@
-# Tests of the raster layer.
+hierslam_add_test(test_raster raster test_forward.cpp test_gradients.cpp test_sort.cpp)

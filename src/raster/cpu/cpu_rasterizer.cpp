@@ -1,1 +1,131 @@
-// The CPU rasterizer (being written).
+// The public CPU backend: adapts GaussianMap and Camera to the float pipeline and back.
+#include <omp.h>
+
+#include <string>
+
+#include <hierslam/error.h>
+
+#include "raster/cpu/pipeline.h"
+#include "raster/raster_state.h"
+
+namespace hierslam {
+namespace {
+
+class CpuState : public RasterState {
+ public:
+  cpu::ForwardState<float> forward;
+  size_t map_size = 0;
+  int width = 0, height = 0;
+};
+
+cpu::GaussianView<float> view_of(const GaussianMap& map) {
+  cpu::GaussianView<float> v;
+  v.count = map.size();
+  v.semantic_dims = map.semantic_dims();
+  v.means = map.means();
+  v.log_radii = map.log_radii();
+  v.colors = map.colors();
+  v.opacity_logits = map.opacity_logits();
+  v.semantics = map.semantics();
+  return v;
+}
+
+cpu::CameraParams<float> params_of(const Camera& camera, const RasterSettings& settings) {
+  const Intrinsics& k = camera.intrinsics;
+  if (!k.valid())
+    throw Error("rasterizer: invalid intrinsics (fx " + std::to_string(k.fx) + ", fy " +
+                std::to_string(k.fy) + ", size " + std::to_string(k.width) + "x" +
+                std::to_string(k.height) + ")");
+  if (!is_valid_rigid(camera.world_to_camera))
+    throw Error("rasterizer: the world-to-camera pose is not a finite rigid transform");
+  cpu::CameraParams<float> c;
+  c.fx = float(k.fx), c.fy = float(k.fy), c.cx = float(k.cx), c.cy = float(k.cy);
+  c.width = k.width, c.height = k.height;
+  for (int r = 0; r < 3; ++r) {
+    for (int col = 0; col < 3; ++col) c.R[3 * r + col] = float(camera.world_to_camera(r, col));
+    c.t[r] = float(camera.world_to_camera(r, 3));
+  }
+  c.near_plane = settings.near_plane;
+  return c;
+}
+
+int thread_count(const RasterSettings& s) { return s.threads > 0 ? s.threads : omp_get_max_threads(); }
+
+void check_grad_image(const ImageF& im, const char* name, int w, int h, int channels) {
+  if (im.empty()) return;
+  if (im.width != w || im.height != h || im.channels != channels)
+    throw Error(std::string("rasterizer backward: gradient image '") + name + "' is " +
+                std::to_string(im.width) + "x" + std::to_string(im.height) + "x" +
+                std::to_string(im.channels) + ", expected " + std::to_string(w) + "x" +
+                std::to_string(h) + "x" + std::to_string(channels));
+}
+
+class CpuRasterizer final : public Rasterizer {
+ public:
+  std::string name() const override { return "cpu"; }
+
+  RenderResult forward(const GaussianMap& map, const Camera& camera,
+                       const RasterSettings& settings) override {
+    auto state = std::make_shared<CpuState>();
+    const auto cam = params_of(camera, settings);
+    cpu::ForwardImages<float> images;
+    cpu::render_forward(view_of(map), cam, settings.render_semantics, thread_count(settings),
+                        state->forward, images);
+    state->map_size = map.size();
+    state->width = cam.width;
+    state->height = cam.height;
+
+    RenderResult r;
+    r.color = std::move(images.color);
+    r.depth = std::move(images.depth);
+    r.silhouette = std::move(images.silhouette);
+    r.semantics = std::move(images.semantics);
+    r.final_T = std::move(images.final_T);
+    r.last_index = std::move(images.last_index);
+    r.stats.gaussians = map.size();
+    r.stats.visible = state->forward.proj.visible;
+    r.stats.intersections = state->forward.bins.keys.size();
+    r.stats.pairs = images.pairs;
+    r.state = state;
+    return r;
+  }
+
+  MapGradients backward(const GaussianMap& map, const Camera& camera,
+                        const RasterSettings& settings, const RenderResult& fwd,
+                        const RenderGradInput& grad) override {
+    const auto* state = dynamic_cast<const CpuState*>(fwd.state.get());
+    if (!state) throw Error("rasterizer backward: the forward result is not from the cpu backend");
+    const auto cam = params_of(camera, settings);
+    if (state->map_size != map.size() || state->width != cam.width || state->height != cam.height)
+      throw Error("rasterizer backward: map or image size changed since the forward pass");
+    const int W = cam.width, H = cam.height;
+    check_grad_image(grad.color, "color", W, H, 3);
+    check_grad_image(grad.depth, "depth", W, H, 1);
+    check_grad_image(grad.silhouette, "silhouette", W, H, 1);
+    if (state->forward.semantics_rendered)
+      check_grad_image(grad.semantics, "semantics", W, H, map.semantic_dims());
+
+    cpu::GradImages<float> g;
+    g.color = &grad.color;
+    g.depth = &grad.depth;
+    g.silhouette = &grad.silhouette;
+    g.semantics = &grad.semantics;
+    cpu::ParamGradients<float> pg;
+    cpu::render_backward(view_of(map), cam, state->forward, fwd.final_T, fwd.last_index, g, pg,
+                         thread_count(settings));
+    MapGradients out;
+    out.means = std::move(pg.means);
+    out.log_radii = std::move(pg.log_radii);
+    out.colors = std::move(pg.colors);
+    out.opacity_logits = std::move(pg.opacity_logits);
+    out.semantics = std::move(pg.semantics);
+    for (int k = 0; k < 6; ++k) out.pose[k] = pg.pose[k];
+    return out;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Rasterizer> make_cpu_rasterizer() { return std::make_unique<CpuRasterizer>(); }
+
+}  // namespace hierslam

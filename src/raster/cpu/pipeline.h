@@ -1,0 +1,153 @@
+#pragma once
+// The CPU rasterizer's stages and the buffers between them, in the order a GPU runs them:
+//
+//   project_gaussians   project + cull, 2D mean, conic, pixel box, tiles touched  (project.cpp)
+//   bin_gaussians       exclusive scan -> emit (tile | depth) keys -> radix sort
+//                       -> tile ranges                                           (bin.cpp)
+//   blend_forward       per tile, front to back                                  (blend_forward.cpp)
+//   blend_backward      per tile, back to front, one gradient record per key     (blend_backward.cpp)
+//   project_backward    records -> per Gaussian, through the projection to the
+//                       map parameters and the pose                              (project_backward.cpp)
+//
+// The shaders of the Vulkan backend have the same stages and buffers. Every stage is a
+// template over the scalar type: float is the engine, double serves the finite-difference
+// tests (same code, so what the tests prove holds for the float path).
+#include <cstdint>
+#include <vector>
+
+#include <hierslam/image.h>
+
+#include "raster/raster_constants.h"
+
+namespace hierslam::cpu {
+
+/// The map's parameters as read-only arrays (N Gaussians, D semantic channels).
+template <typename S>
+struct GaussianView {
+  size_t count = 0;
+  int semantic_dims = 0;
+  const S* means = nullptr;           // 3N, world frame
+  const S* log_radii = nullptr;       // N
+  const S* colors = nullptr;          // 3N
+  const S* opacity_logits = nullptr;  // N
+  const S* semantics = nullptr;       // DN
+};
+
+/// Pinhole intrinsics and the world-to-camera transform p_c = R p_w + t.
+template <typename S>
+struct CameraParams {
+  S fx = 0, fy = 0, cx = 0, cy = 0;
+  int width = 0, height = 0;
+  S R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};  // row-major
+  S t[3] = {0, 0, 0};
+  S near_plane = S(0.05);
+  int tiles_x() const { return (width + HS_TILE_SIZE - 1) / HS_TILE_SIZE; }
+  int tiles_y() const { return (height + HS_TILE_SIZE - 1) / HS_TILE_SIZE; }
+};
+
+/// Output of project_gaussians, one entry per Gaussian (culled ones have tiles_touched = 0).
+template <typename S>
+struct Projected {
+  std::vector<S> p_cam;     // 3N camera-space mean
+  std::vector<S> mean2d;    // 2N pixel coordinates (u, v)
+  std::vector<S> cov2d;     // 3N (a, b, c) of [[a, b], [b, c]], dilation included
+  std::vector<S> conic;     // 3N (A, B, C) of the inverse: power = A dx^2 / 2 + B dx dy + C dy^2 / 2
+  std::vector<S> opacity;   // N sigmoid(logit)
+  std::vector<int32_t> pixel_box;      // 4N: x0, y0, x1, y1 (inclusive pixel range inside the image)
+  std::vector<uint32_t> tiles_touched;  // N
+  size_t visible = 0;
+};
+
+/// Output of bin_gaussians: the per-tile depth-sorted lists of Gaussians.
+struct TileBins {
+  std::vector<uint64_t> offsets;     // N + 1, exclusive scan of tiles_touched (key slots of g)
+  std::vector<uint32_t> slot_owner;  // K: Gaussian that emitted key slot s
+  std::vector<uint64_t> keys;        // K: (tile << 32) | float bits of depth, sorted
+  std::vector<uint32_t> slots;       // K: the key slot of each sorted key
+  std::vector<uint64_t> tile_ranges; // 2 * tiles: [begin, end) into keys
+};
+
+/// What blend_forward writes.
+template <typename S>
+struct ForwardImages {
+  Image<S> color, depth, silhouette, semantics, final_T;
+  Image<int32_t> last_index;  // entries of the tile list visited up to the last contributor
+  size_t pairs = 0;           // Gaussian-pixel pairs blended
+};
+
+/// dL/d(outputs); empty images are zero.
+template <typename S>
+struct GradImages {
+  const Image<S>* color = nullptr;
+  const Image<S>* depth = nullptr;
+  const Image<S>* silhouette = nullptr;
+  const Image<S>* semantics = nullptr;
+};
+
+/// Per key slot, what blend_backward found: dL/d of the 2D quantities the blend reads.
+/// Layout of one record (10 + D values):
+///   [0,1] mean2d, [2,3,4] conic (A, B, C), [5] opacity, [6,7,8] colour, [9] depth z, [10..] semantics
+constexpr int kRecordMean2d = 0, kRecordConic = 2, kRecordOpacity = 5, kRecordColor = 6,
+              kRecordDepth = 9, kRecordSemantics = 10;
+inline int record_width(int semantic_dims) { return kRecordSemantics + semantic_dims; }
+
+/// dL/d(parameter) in the map's layout, plus the pose twist (translation first).
+template <typename S>
+struct ParamGradients {
+  std::vector<S> means, log_radii, colors, opacity_logits, semantics;
+  double pose[6] = {0, 0, 0, 0, 0, 0};
+};
+
+// ---- stages -------------------------------------------------------------------------------
+
+template <typename S>
+void project_gaussians(const GaussianView<S>& g, const CameraParams<S>& cam, Projected<S>& out,
+                       int threads);
+
+template <typename S>
+void bin_gaussians(const Projected<S>& proj, const CameraParams<S>& cam, TileBins& bins,
+                   int threads);
+
+/// `render_semantics` false leaves the semantic image empty.
+template <typename S>
+void blend_forward(const GaussianView<S>& g, const Projected<S>& proj, const TileBins& bins,
+                   const CameraParams<S>& cam, bool render_semantics, ForwardImages<S>& out,
+                   int threads);
+
+/// Fills `records` (K x record_width(D)), one record per key slot.
+template <typename S>
+void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const TileBins& bins,
+                    const CameraParams<S>& cam, bool semantics_rendered,
+                    const Image<S>& final_T, const Image<int32_t>& last_index,
+                    const GradImages<S>& grad, std::vector<S>& records, int threads);
+
+/// Sums each Gaussian's records (in key-slot order) and chains them through the projection.
+template <typename S>
+void project_backward(const GaussianView<S>& g, const Projected<S>& proj, const TileBins& bins,
+                      const CameraParams<S>& cam, const std::vector<S>& records,
+                      ParamGradients<S>& out, int threads);
+
+// ---- the whole passes ----------------------------------------------------------------------
+
+/// What a forward pass keeps for its backward pass besides the images.
+template <typename S>
+struct ForwardState {
+  Projected<S> proj;
+  TileBins bins;
+  bool semantics_rendered = false;
+};
+
+template <typename S>
+void render_forward(const GaussianView<S>& g, const CameraParams<S>& cam, bool render_semantics,
+                    int threads, ForwardState<S>& state, ForwardImages<S>& images);
+
+template <typename S>
+void render_backward(const GaussianView<S>& g, const CameraParams<S>& cam,
+                     const ForwardState<S>& state, const Image<S>& final_T,
+                     const Image<int32_t>& last_index, const GradImages<S>& grad,
+                     ParamGradients<S>& out, int threads);
+
+/// Radix sort of (key, value) pairs by key, stable; `key_bits` bounds the significant bits.
+void radix_sort_pairs(std::vector<uint64_t>& keys, std::vector<uint32_t>& values, int key_bits);
+
+}  // namespace hierslam::cpu
