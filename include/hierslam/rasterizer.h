@@ -33,6 +33,10 @@ struct RasterStats {
   size_t visible = 0;        ///< Gaussians that survived culling
   size_t intersections = 0;  ///< (tile, Gaussian) keys sorted
   size_t pairs = 0;          ///< Gaussian-pixel pairs blended (passed every threshold)
+  // Wall time of the stages, milliseconds.
+  double project_ms = 0;     ///< project + cull
+  double sort_ms = 0;        ///< scan, key emission, radix sort, tile ranges
+  double blend_ms = 0;       ///< forward blend
 };
 
 /// Backend-private data the backward pass needs (projected Gaussians, sorted lists).
@@ -59,6 +63,9 @@ struct RenderGradInput {
 struct MapGradients {
   std::vector<float> means, log_radii, colors, opacity_logits, semantics;
   Vec6 pose = Vec6::Zero();
+  // Wall time of the backward stages, milliseconds.
+  double blend_ms = 0;    ///< backward blend
+  double project_ms = 0;  ///< per-Gaussian reduction and projection backward
 };
 
 class Rasterizer {

@@ -86,6 +86,9 @@ class CpuRasterizer final : public Rasterizer {
     r.stats.visible = state->forward.proj.visible;
     r.stats.intersections = state->forward.bins.keys.size();
     r.stats.pairs = images.pairs;
+    r.stats.project_ms = state->forward.project_ms;
+    r.stats.sort_ms = state->forward.sort_ms;
+    r.stats.blend_ms = state->forward.blend_ms;
     r.state = state;
     return r;
   }
@@ -120,6 +123,8 @@ class CpuRasterizer final : public Rasterizer {
     out.opacity_logits = std::move(pg.opacity_logits);
     out.semantics = std::move(pg.semantics);
     for (int k = 0; k < 6; ++k) out.pose[k] = pg.pose[k];
+    out.blend_ms = pg.blend_ms;
+    out.project_ms = pg.project_ms;
     return out;
   }
 };

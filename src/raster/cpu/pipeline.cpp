@@ -1,15 +1,29 @@
 // The forward and backward passes as sequences of stages (see pipeline.h).
+#include <chrono>
+
 #include "raster/cpu/pipeline.h"
 
 namespace hierslam::cpu {
+namespace {
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+}  // namespace
 
 template <typename S>
 void render_forward(const GaussianView<S>& g, const CameraParams<S>& cam, bool render_semantics,
                     int threads, ForwardState<S>& state, ForwardImages<S>& images) {
+  auto t0 = Clock::now();
   project_gaussians(g, cam, state.proj, threads);
+  state.project_ms = ms_since(t0);
+  t0 = Clock::now();
   bin_gaussians(state.proj, cam, state.bins, threads);
+  state.sort_ms = ms_since(t0);
+  t0 = Clock::now();
   state.semantics_rendered = render_semantics && g.semantic_dims > 0;
   blend_forward(g, state.proj, state.bins, cam, state.semantics_rendered, images, threads);
+  state.blend_ms = ms_since(t0);
 }
 
 template <typename S>
@@ -18,9 +32,14 @@ void render_backward(const GaussianView<S>& g, const CameraParams<S>& cam,
                      const Image<int32_t>& last_index, const GradImages<S>& grad,
                      ParamGradients<S>& out, int threads) {
   std::vector<S> records;
+  auto t0 = Clock::now();
   blend_backward(g, state.proj, state.bins, cam, state.semantics_rendered, final_T, last_index,
                  grad, records, threads);
+  const double blend_ms = ms_since(t0);
+  t0 = Clock::now();
   project_backward(g, state.proj, state.bins, cam, records, out, threads);
+  out.blend_ms = blend_ms;
+  out.project_ms = ms_since(t0);
 }
 
 #define HS_INSTANTIATE(S)                                                                     \

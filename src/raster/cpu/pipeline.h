@@ -96,6 +96,7 @@ template <typename S>
 struct ParamGradients {
   std::vector<S> means, log_radii, colors, opacity_logits, semantics;
   double pose[6] = {0, 0, 0, 0, 0, 0};
+  double blend_ms = 0, project_ms = 0;  // wall time of the two backward stages
 };
 
 // ---- stages -------------------------------------------------------------------------------
@@ -135,6 +136,7 @@ struct ForwardState {
   Projected<S> proj;
   TileBins bins;
   bool semantics_rendered = false;
+  double project_ms = 0, sort_ms = 0, blend_ms = 0;  // wall time of the forward stages
 };
 
 template <typename S>
