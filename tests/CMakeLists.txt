@@ -13,7 +13,7 @@ function(hierslam_add_test name layer)
   target_compile_definitions(${name} PRIVATE
     HIERSLAM_SHARED_DATA_DEFAULT="${HIERSLAM_SHARED_DATA_DEFAULT}"
     HIERSLAM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(${name} TEST_PREFIX "${layer}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
 add_subdirectory(core)

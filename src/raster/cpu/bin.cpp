@@ -20,12 +20,6 @@ inline uint32_t depth_bits(float depth) {
   return bits;
 }
 
-int bits_for(uint64_t count) {
-  int bits = 0;
-  while ((uint64_t(1) << bits) < count) ++bits;
-  return bits;
-}
-
 }  // namespace
 
 template <typename S>
@@ -66,7 +60,7 @@ void bin_gaussians(const Projected<S>& proj, const CameraParams<S>& cam, TileBin
       }
   }
 
-  radix_sort_pairs(bins.keys, bins.slots, 32 + bits_for(tiles));
+  sort_tile_keys(bins.keys, bins.slots, tiles, bins.sort_scratch, threads);
 
   bins.tile_ranges.assign(2 * tiles, 0);
 #pragma omp parallel for num_threads(threads) schedule(static)

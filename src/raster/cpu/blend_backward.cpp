@@ -27,7 +27,7 @@ void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const Ti
   const int C = 5 + D;  // channels: r g b, depth, silhouette, semantics
   const auto present = [](const Image<S>* im) { return im && !im->empty(); };
   const bool has_sem_grad = D && present(grad.semantics);
-  records.assign(bins.keys.size() * size_t(RW), S(0));
+  records.resize(bins.keys.size() * size_t(RW));
 
 #pragma omp parallel num_threads(threads)
   {
@@ -72,7 +72,6 @@ void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const Ti
         const S* h = D ? g.semantics + size_t(g.semantic_dims) * gi : nullptr;
         const int32_t list_position = int32_t(k - begin);  // 0-based; contributes if < last
         std::fill(rec.begin(), rec.end(), S(0));
-        bool touched = false;
 
         for (int py = y0; py <= y1; ++py)
           for (int px = x0; px <= x1; ++px) {
@@ -81,7 +80,6 @@ void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const Ti
             S dx, dy, G, alpha;
             bool clamped;
             if (!splat_at(s, S(px), S(py), dx, dy, G, alpha, clamped)) continue;
-            touched = true;
             const S one_minus_alpha = S(1) - alpha;
             const S T_i = T[p] / one_minus_alpha;  // transmittance in front of this Gaussian
             const S w = alpha * T_i;
@@ -119,16 +117,12 @@ void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const Ti
             rec[kRecordConic + 1] += dL_dpower * dx * dy;
             rec[kRecordConic + 2] += dL_dpower * S(0.5) * dy * dy;
           }
-        if (touched) std::copy(rec.begin(), rec.end(), records.begin() + size_t(slot) * RW);
+        std::copy(rec.begin(), rec.end(), records.begin() + size_t(slot) * RW);
       }
     }
   }
 }
 
-template void blend_backward<float>(const GaussianView<float>&, const Projected<float>&,
-                                    const TileBins&, const CameraParams<float>&, bool,
-                                    const Image<float>&, const Image<int32_t>&,
-                                    const GradImages<float>&, std::vector<float>&, int);
 template void blend_backward<double>(const GaussianView<double>&, const Projected<double>&,
                                      const TileBins&, const CameraParams<double>&, bool,
                                      const Image<double>&, const Image<int32_t>&,

@@ -105,9 +105,6 @@ void blend_forward(const GaussianView<S>& g, const Projected<S>& proj, const Til
   out.pairs = pairs;
 }
 
-template void blend_forward<float>(const GaussianView<float>&, const Projected<float>&,
-                                   const TileBins&, const CameraParams<float>&, bool,
-                                   ForwardImages<float>&, int);
 template void blend_forward<double>(const GaussianView<double>&, const Projected<double>&,
                                     const TileBins&, const CameraParams<double>&, bool,
                                     ForwardImages<double>&, int);

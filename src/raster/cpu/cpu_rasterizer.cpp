@@ -66,7 +66,11 @@ class CpuRasterizer final : public Rasterizer {
 
   RenderResult forward(const GaussianMap& map, const Camera& camera,
                        const RasterSettings& settings) override {
-    auto state = std::make_shared<CpuState>();
+    // Reuse the buffers of the last forward pass once its result has been dropped, so that a
+    // frame-by-frame loop does not allocate (and page-fault) hundreds of MB every render.
+    std::shared_ptr<CpuState> state =
+        spare_ && spare_.use_count() == 1 ? spare_ : std::make_shared<CpuState>();
+    spare_ = state;
     const auto cam = params_of(camera, settings);
     cpu::ForwardImages<float> images;
     cpu::render_forward(view_of(map), cam, settings.render_semantics, thread_count(settings),
@@ -115,7 +119,7 @@ class CpuRasterizer final : public Rasterizer {
     g.semantics = &grad.semantics;
     cpu::ParamGradients<float> pg;
     cpu::render_backward(view_of(map), cam, state->forward, fwd.final_T, fwd.last_index, g, pg,
-                         thread_count(settings));
+                         thread_count(settings), &records_);
     MapGradients out;
     out.means = std::move(pg.means);
     out.log_radii = std::move(pg.log_radii);
@@ -127,6 +131,10 @@ class CpuRasterizer final : public Rasterizer {
     out.project_ms = pg.project_ms;
     return out;
   }
+
+ private:
+  std::shared_ptr<CpuState> spare_;
+  std::vector<float> records_;
 };
 
 }  // namespace

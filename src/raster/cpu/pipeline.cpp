@@ -30,8 +30,10 @@ template <typename S>
 void render_backward(const GaussianView<S>& g, const CameraParams<S>& cam,
                      const ForwardState<S>& state, const Image<S>& final_T,
                      const Image<int32_t>& last_index, const GradImages<S>& grad,
-                     ParamGradients<S>& out, int threads) {
-  std::vector<S> records;
+                     ParamGradients<S>& out, int threads, std::vector<S>* records_scratch) {
+  // One record per key slot; a caller that renders every frame passes its buffer to keep.
+  std::vector<S> local;
+  std::vector<S>& records = records_scratch ? *records_scratch : local;
   auto t0 = Clock::now();
   blend_backward(g, state.proj, state.bins, cam, state.semantics_rendered, final_T, last_index,
                  grad, records, threads);
@@ -48,7 +50,7 @@ void render_backward(const GaussianView<S>& g, const CameraParams<S>& cam,
   template void render_backward<S>(const GaussianView<S>&, const CameraParams<S>&,            \
                                    const ForwardState<S>&, const Image<S>&,                   \
                                    const Image<int32_t>&, const GradImages<S>&,               \
-                                   ParamGradients<S>&, int);
+                                   ParamGradients<S>&, int, std::vector<S>*);
 HS_INSTANTIATE(float)
 HS_INSTANTIATE(double)
 #undef HS_INSTANTIATE

@@ -65,6 +65,7 @@ struct TileBins {
   std::vector<uint64_t> keys;        // K: (tile << 32) | float bits of depth, sorted
   std::vector<uint32_t> slots;       // K: the key slot of each sorted key
   std::vector<uint64_t> tile_ranges; // 2 * tiles: [begin, end) into keys
+  std::vector<uint64_t> sort_scratch;
 };
 
 /// What blend_forward writes.
@@ -115,12 +116,23 @@ void blend_forward(const GaussianView<S>& g, const Projected<S>& proj, const Til
                    const CameraParams<S>& cam, bool render_semantics, ForwardImages<S>& out,
                    int threads);
 
-/// Fills `records` (K x record_width(D)), one record per key slot.
+/// Fills `records` (K x record_width(D)), one record per key slot (every slot is written).
 template <typename S>
 void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const TileBins& bins,
                     const CameraParams<S>& cam, bool semantics_rendered,
                     const Image<S>& final_T, const Image<int32_t>& last_index,
                     const GradImages<S>& grad, std::vector<S>& records, int threads);
+
+// The float blends are the row-vectorized kernels of blend_rows.h (blend_dispatch.cpp); the
+// templates in blend_forward.cpp / blend_backward.cpp are the scalar double versions.
+template <>
+void blend_forward<float>(const GaussianView<float>&, const Projected<float>&, const TileBins&,
+                          const CameraParams<float>&, bool, ForwardImages<float>&, int);
+template <>
+void blend_backward<float>(const GaussianView<float>&, const Projected<float>&, const TileBins&,
+                           const CameraParams<float>&, bool, const Image<float>&,
+                           const Image<int32_t>&, const GradImages<float>&, std::vector<float>&,
+                           int);
 
 /// Sums each Gaussian's records (in key-slot order) and chains them through the projection.
 template <typename S>
@@ -147,9 +159,11 @@ template <typename S>
 void render_backward(const GaussianView<S>& g, const CameraParams<S>& cam,
                      const ForwardState<S>& state, const Image<S>& final_T,
                      const Image<int32_t>& last_index, const GradImages<S>& grad,
-                     ParamGradients<S>& out, int threads);
+                     ParamGradients<S>& out, int threads, std::vector<S>* records = nullptr);
 
-/// Radix sort of (key, value) pairs by key, stable; `key_bits` bounds the significant bits.
-void radix_sort_pairs(std::vector<uint64_t>& keys, std::vector<uint32_t>& values, int key_bits);
+/// Sorts (tile << 32 | depth bits) keys with their values, stably: by tile (most significant
+/// digit, one counting pass) then each tile by depth in parallel. Keys' tiles must be < tiles.
+void sort_tile_keys(std::vector<uint64_t>& keys, std::vector<uint32_t>& values, size_t tiles,
+                    std::vector<uint64_t>& scratch, int threads);
 
 }  // namespace hierslam::cpu

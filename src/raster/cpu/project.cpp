@@ -12,13 +12,15 @@ template <typename S>
 void project_gaussians(const GaussianView<S>& g, const CameraParams<S>& cam, Projected<S>& out,
                        int threads) {
   const size_t N = g.count;
-  out.p_cam.assign(3 * N, S(0));
-  out.mean2d.assign(2 * N, S(0));
-  out.cov2d.assign(3 * N, S(0));
-  out.conic.assign(3 * N, S(0));
-  out.opacity.assign(N, S(0));
-  out.pixel_box.assign(4 * N, 0);
-  out.tiles_touched.assign(N, 0);
+  // resize, not assign: buffers reused across frames are not cleared again. Only the entries of
+  // visible Gaussians (tiles_touched > 0) are read downstream, and those are all written here.
+  out.p_cam.resize(3 * N);
+  out.mean2d.resize(2 * N);
+  out.cov2d.resize(3 * N);
+  out.conic.resize(3 * N);
+  out.opacity.resize(N);
+  out.pixel_box.resize(4 * N);
+  out.tiles_touched.resize(N);
   const S* R = cam.R;
   const S W = S(cam.width), H = S(cam.height);
   size_t visible = 0;
@@ -26,6 +28,7 @@ void project_gaussians(const GaussianView<S>& g, const CameraParams<S>& cam, Pro
 #pragma omp parallel for num_threads(threads) schedule(static) reduction(+ : visible)
   for (long long ii = 0; ii < static_cast<long long>(N); ++ii) {
     const size_t i = static_cast<size_t>(ii);
+    out.tiles_touched[i] = 0;
     const S* m = g.means + 3 * i;
     const S x = R[0] * m[0] + R[1] * m[1] + R[2] * m[2] + cam.t[0];
     const S y = R[3] * m[0] + R[4] * m[1] + R[5] * m[2] + cam.t[1];

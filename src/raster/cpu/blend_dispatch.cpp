@@ -1,0 +1,115 @@
+// The float blends run the row-vectorized kernels of blend_rows.h, compiled once per
+// instruction set; this file picks one at run time.
+#include "raster/cpu/blend_dispatch.h"
+
+#include <cstdlib>
+
+#include <hierslam/error.h>
+
+#include "raster/cpu/pipeline.h"
+
+namespace hierslam::cpu {
+
+#define HS_DECLARE_VARIANT(ns)                                                                 \
+  namespace ns {                                                                               \
+  void forward(const GaussianView<float>&, const Projected<float>&, const TileBins&,           \
+               const CameraParams<float>&, bool, ForwardImages<float>&, int);                  \
+  void backward(const GaussianView<float>&, const Projected<float>&, const TileBins&,          \
+                const CameraParams<float>&, bool, const Image<float>&, const Image<int32_t>&,  \
+                const GradImages<float>&, std::vector<float>&, int);                           \
+  }
+HS_DECLARE_VARIANT(sse2)
+#if HS_HAVE_X86_VARIANTS
+HS_DECLARE_VARIANT(avx2)
+HS_DECLARE_VARIANT(avx512)
+#endif
+#undef HS_DECLARE_VARIANT
+
+namespace {
+
+struct Variant {
+  const char* name;
+  decltype(&sse2::forward) forward;
+  decltype(&sse2::backward) backward;
+};
+
+bool supported(const std::string& name) {
+#if HS_HAVE_X86_VARIANTS
+  if (name == "avx512") return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+  if (name == "avx2") return __builtin_cpu_supports("avx2");
+#endif
+  return name == "sse2";
+}
+
+const std::vector<Variant>& variants() {
+  static const std::vector<Variant> all = {
+#if HS_HAVE_X86_VARIANTS
+      {"avx512", &avx512::forward, &avx512::backward},
+      {"avx2", &avx2::forward, &avx2::backward},
+#endif
+      {"sse2", &sse2::forward, &sse2::backward}};
+  return all;
+}
+
+const Variant* find(const std::string& name) {
+  for (const Variant& v : variants())
+    if (name == v.name && supported(name)) return &v;
+  return nullptr;
+}
+
+const Variant*& current() {
+  static const Variant* chosen = [] {
+    if (const char* env = std::getenv("HIERSLAM_SIMD"); env && *env) {
+      if (const Variant* v = find(env)) return v;
+      throw Error(std::string("HIERSLAM_SIMD=") + env + ": not available on this processor");
+    }
+    for (const Variant& v : variants())
+      if (supported(v.name)) return &v;
+    return &variants().back();
+  }();
+  return chosen;
+}
+
+}  // namespace
+
+std::vector<std::string> available_blend_variants() {
+  std::vector<std::string> names;
+  for (const Variant& v : variants())
+    if (supported(v.name)) names.push_back(v.name);
+  return names;
+}
+
+std::string blend_variant() { return current()->name; }
+
+void set_blend_variant(const std::string& name) {
+  const Variant* v = find(name);
+  if (!v) throw Error("blend variant '" + name + "' is not available on this processor");
+  current() = v;
+}
+
+template <>
+void blend_forward<float>(const GaussianView<float>& g, const Projected<float>& proj,
+                          const TileBins& bins, const CameraParams<float>& cam,
+                          bool render_semantics, ForwardImages<float>& out, int threads) {
+  const int W = cam.width, H = cam.height;
+  const int D = render_semantics ? g.semantic_dims : 0;
+  out.color = Image<float>(W, H, 3);
+  out.depth = Image<float>(W, H, 1);
+  out.silhouette = Image<float>(W, H, 1);
+  out.semantics = D ? Image<float>(W, H, D) : Image<float>();
+  out.final_T = Image<float>(W, H, 1);
+  out.last_index = Image<int32_t>(W, H, 1);
+  current()->forward(g, proj, bins, cam, render_semantics, out, threads);
+}
+
+template <>
+void blend_backward<float>(const GaussianView<float>& g, const Projected<float>& proj,
+                           const TileBins& bins, const CameraParams<float>& cam,
+                           bool semantics_rendered, const Image<float>& final_T,
+                           const Image<int32_t>& last_index, const GradImages<float>& grad,
+                           std::vector<float>& records, int threads) {
+  current()->backward(g, proj, bins, cam, semantics_rendered, final_T, last_index, grad, records,
+                      threads);
+}
+
+}  // namespace hierslam::cpu

@@ -1,0 +1,309 @@
+#pragma once
+// The float blends, vectorized across the 16 pixels of a tile row (GCC vector extensions: one
+// AVX-512 register, two AVX2 or four SSE registers). Same stages and rules as the scalar
+// templates in blend_forward.cpp / blend_backward.cpp, which serve the double-precision tests;
+// the inner loop differs: a Gaussian's box rows are blended one whole tile row at a time,
+// lanes outside the 3-sigma ellipse masked off (the box is only the ellipse's bounding box, so
+// the ellipse test alone decides, exactly as in the scalar loop).
+//
+// This header is compiled once per instruction set (blend_rows_*.cpp) inside the namespace
+// HS_SIMD_NAMESPACE; raster/cpu/blend_dispatch.cpp picks one at run time.
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "raster/cpu/pipeline.h"
+
+namespace hierslam::cpu::HS_SIMD_NAMESPACE {
+
+static_assert(HS_TILE_SIZE == 16, "a tile row is one 16-lane vector");
+
+typedef float vf __attribute__((vector_size(64)));
+typedef int32_t vi __attribute__((vector_size(64)));
+
+inline vf splat(float x) { return vf{} + x; }
+inline vi splat_i(int32_t x) { return vi{} + x; }
+inline vf select(vi mask, vf a, vf b) { return mask ? a : b; }
+inline vf vmin(vf a, vf b) { return a < b ? a : b; }
+inline vf vmax(vf a, vf b) { return a > b ? a : b; }
+inline vi select_i(vi mask, vi a, vi b) { return mask ? a : b; }
+inline bool any(vi mask) {
+  uint64_t w[8];
+  std::memcpy(w, &mask, sizeof w);
+  return (w[0] | w[1] | w[2] | w[3] | w[4] | w[5] | w[6] | w[7]) != 0;
+}
+inline bool all(vi mask) {
+  uint64_t w[8];
+  std::memcpy(w, &mask, sizeof w);
+  return (w[0] & w[1] & w[2] & w[3] & w[4] & w[5] & w[6] & w[7]) == ~uint64_t(0);
+}
+inline float sum(vf v) {  // a fixed order: deterministic
+  float s = 0;
+  for (int i = 0; i < 16; ++i) s += v[i];
+  return s;
+}
+
+/// exp(-p) for p in [0, 4.5] (the only range the blend needs), as 2^(-p log2 e): the integer
+/// part goes into the exponent bits, the rest f in [-1/2, 1/2] through the degree-6 Taylor
+/// polynomial of 2^f (|relative error| < 4e-7, well inside the tests' 1e-5).
+inline vf exp_neg(vf p) {
+  const vf t = p * -1.44269504f;                       // t in [-6.5, 0]
+  const vi n = __builtin_convertvector(t - 0.5f, vi);  // truncation: round to nearest for t <= 0
+  const vf f = t - __builtin_convertvector(n, vf);     // f in [-1/2, 1/2]
+  vf q = splat(1.5403530e-4f);
+  q = q * f + 1.3333558e-3f;
+  q = q * f + 9.6181291e-3f;
+  q = q * f + 5.5504109e-2f;
+  q = q * f + 2.4022651e-1f;
+  q = q * f + 6.9314718e-1f;
+  q = q * f + 1.f;
+  const vi bits = (n + 127) << 23;
+  vf scale;
+  std::memcpy(&scale, &bits, sizeof scale);
+  return q * scale;
+}
+
+/// One Gaussian over one tile row: the footprint rule of splat.h, lane-wise.
+struct RowFootprint {
+  vf dx, G, alpha;
+  vi inside;   // within the ellipse and alpha >= 1/255
+  vi clamped;  // alpha hit the 0.99 clamp
+};
+
+inline RowFootprint footprint(const vf& px, float py, float u, float v, float A, float B,
+                              float C, float opacity) {
+  RowFootprint f;
+  f.dx = u - px;
+  const float dy = v - py;
+  const vf power = 0.5f * (A * f.dx * f.dx + C * (dy * dy)) + B * f.dx * dy;
+  const vi in_ellipse = (power <= float(HS_MAX_POWER)) & (power >= 0.f);
+  f.G = exp_neg(vmin(splat(float(HS_MAX_POWER)), vmax(splat(0.f), power)));
+  const vf a = opacity * f.G;
+  f.inside = in_ellipse & (a >= float(HS_ALPHA_MIN));
+  f.clamped = a > float(HS_ALPHA_MAX);
+  f.alpha = select(f.clamped, splat(float(HS_ALPHA_MAX)), a);
+  return f;
+}
+
+inline vf lane_x(int tx0) {
+  vf x;
+  for (int i = 0; i < 16; ++i) x[i] = float(tx0 + i);
+  return x;
+}
+
+inline void blend_forward_rows(const GaussianView<float>& g, const Projected<float>& proj,
+                               const TileBins& bins, const CameraParams<float>& cam,
+                               bool render_semantics, ForwardImages<float>& out, int threads) {
+  const int W = cam.width, H = cam.height, tiles_x = cam.tiles_x();
+  const int tiles = tiles_x * cam.tiles_y();
+  const int D = render_semantics ? g.semantic_dims : 0;
+  size_t pairs = 0;
+
+#pragma omp parallel num_threads(threads) reduction(+ : pairs)
+  {
+    vf T[16], rgb[3][16], depth[16], sil[16];
+    vi last[16], done[16], blended[16];
+    std::vector<vf> sem(size_t(D) * 16);
+
+#pragma omp for schedule(dynamic, 8)
+    for (int tile = 0; tile < tiles; ++tile) {
+      const int tx0 = (tile % tiles_x) * HS_TILE_SIZE, ty0 = (tile / tiles_x) * HS_TILE_SIZE;
+      const int rows = std::min(HS_TILE_SIZE, H - ty0);
+      const vf px = lane_x(tx0);
+      const vi outside_image = px >= float(W);  // lanes past the right edge never blend
+      for (int r = 0; r < 16; ++r) {
+        T[r] = splat(1.f);
+        rgb[0][r] = rgb[1][r] = rgb[2][r] = depth[r] = sil[r] = splat(0.f);
+        last[r] = blended[r] = splat_i(0);
+        done[r] = outside_image;
+      }
+      std::fill(sem.begin(), sem.end(), splat(0.f));
+      int rows_done = 0;
+
+      const uint64_t begin = bins.tile_ranges[2 * tile], end = bins.tile_ranges[2 * tile + 1];
+      for (uint64_t k = begin; k < end && rows_done < rows; ++k) {
+        const uint32_t gi = bins.slot_owner[bins.slots[k]];
+        const int32_t* box = &proj.pixel_box[4 * gi];
+        const int y0 = std::max(box[1], ty0), y1 = std::min(box[3], ty0 + rows - 1);
+        const float u = proj.mean2d[2 * gi], v = proj.mean2d[2 * gi + 1];
+        const float A = proj.conic[3 * gi], B = proj.conic[3 * gi + 1], C = proj.conic[3 * gi + 2];
+        const float o = proj.opacity[gi], z = proj.p_cam[3 * gi + 2];
+        const float* c = g.colors + 3 * gi;
+        const float* h = D ? g.semantics + size_t(g.semantic_dims) * gi : nullptr;
+        const vi position = splat_i(int32_t(k - begin) + 1);
+
+        // All footprints first: the rows are independent, so their exp chains overlap.
+        RowFootprint f_rows[HS_TILE_SIZE];
+        for (int py = y0; py <= y1; ++py)
+          f_rows[py - y0] = footprint(px, float(py), u, v, A, B, C, o);
+        for (int py = y0; py <= y1; ++py) {
+          const int r = py - ty0;
+          const RowFootprint& f = f_rows[py - y0];
+          const vi ok = f.inside & ~done[r];
+          if (!any(ok)) continue;
+          const vf next_T = T[r] * (1.f - f.alpha);
+          const vi saturates = ok & (next_T < float(HS_T_MIN));
+          const vi contributes = ok & ~saturates;
+          const vf w = select(contributes, f.alpha * T[r], splat(0.f));
+          rgb[0][r] += c[0] * w;
+          rgb[1][r] += c[1] * w;
+          rgb[2][r] += c[2] * w;
+          depth[r] += z * w;
+          sil[r] += w;
+          vf* sem_row = D ? &sem[size_t(r) * D] : nullptr;
+          for (int d = 0; d < D; ++d) sem_row[d] += h[d] * w;
+          T[r] = select(contributes, next_T, T[r]);
+          last[r] = select_i(contributes, position, last[r]);
+          blended[r] -= contributes;  // masks are -1
+          if (any(saturates)) {
+            done[r] |= saturates;
+            if (all(done[r])) ++rows_done;
+          }
+        }
+      }
+
+      for (int r = 0; r < rows; ++r) {
+        const int py = ty0 + r;
+        const int lanes = std::min(HS_TILE_SIZE, W - tx0);
+        for (int i = 0; i < lanes; ++i) {
+          const int x = tx0 + i;
+          for (int ch = 0; ch < 3; ++ch) out.color.at(x, py, ch) = rgb[ch][r][i];
+          out.depth.at(x, py) = depth[r][i];
+          out.silhouette.at(x, py) = sil[r][i];
+          out.final_T.at(x, py) = T[r][i];
+          out.last_index.at(x, py) = last[r][i];
+          for (int d = 0; d < D; ++d) out.semantics.at(x, py, d) = sem[size_t(r) * D + d][i];
+          pairs += size_t(blended[r][i]);
+        }
+      }
+    }
+  }
+  out.pairs = pairs;
+}
+
+inline void blend_backward_rows(const GaussianView<float>& g, const Projected<float>& proj,
+                                const TileBins& bins, const CameraParams<float>& cam,
+                                bool semantics_rendered, const Image<float>& final_T,
+                                const Image<int32_t>& last_index, const GradImages<float>& grad,
+                                std::vector<float>& records, int threads) {
+  const int W = cam.width, H = cam.height, tiles_x = cam.tiles_x();
+  const int tiles = tiles_x * cam.tiles_y();
+  const int D = semantics_rendered ? g.semantic_dims : 0;
+  const int RW = record_width(g.semantic_dims);
+  const auto present = [](const Image<float>* im) { return im && !im->empty(); };
+  const bool has_color = present(grad.color), has_depth = present(grad.depth),
+             has_sil = present(grad.silhouette), has_sem = D && present(grad.semantics);
+  const int DS = has_sem ? D : 0;  // semantic channels with a gradient
+  records.resize(bins.keys.size() * size_t(RW));
+
+#pragma omp parallel num_threads(threads)
+  {
+    // Per pixel: T, and P = sum_k dL/dO_k s_k, the suffix sums already weighted by the output
+    // gradient, so that dL/da_i = T_i q_i - P / (1 - a_i) with q_i = sum_k dL/dO_k f_ik.
+    vf T[16], P[16], dl_rgb[3][16], dl_depth[16], dl_sil[16];
+    vi last[16];
+    std::vector<vf> dl_sem(size_t(DS) * 16), acc_sem(DS);
+
+#pragma omp for schedule(dynamic, 8)
+    for (int tile = 0; tile < tiles; ++tile) {
+      const uint64_t begin = bins.tile_ranges[2 * tile], end = bins.tile_ranges[2 * tile + 1];
+      if (begin == end) continue;
+      const int tx0 = (tile % tiles_x) * HS_TILE_SIZE, ty0 = (tile / tiles_x) * HS_TILE_SIZE;
+      const int rows = std::min(HS_TILE_SIZE, H - ty0);
+      const int lanes = std::min(HS_TILE_SIZE, W - tx0);
+      const vf px = lane_x(tx0);
+      for (int r = 0; r < rows; ++r) {
+        const int py = ty0 + r;
+        T[r] = P[r] = dl_rgb[0][r] = dl_rgb[1][r] = dl_rgb[2][r] = dl_depth[r] = dl_sil[r] =
+            splat(0.f);
+        last[r] = splat_i(0);  // lanes past the image edge keep last = 0: never contribute
+        for (int d = 0; d < DS; ++d) dl_sem[size_t(r) * DS + d] = splat(0.f);
+        for (int i = 0; i < lanes; ++i) {
+          const int x = tx0 + i;
+          T[r][i] = final_T.at(x, py);
+          last[r][i] = last_index.at(x, py);
+          if (has_color)
+            for (int ch = 0; ch < 3; ++ch) dl_rgb[ch][r][i] = grad.color->at(x, py, ch);
+          if (has_depth) dl_depth[r][i] = grad.depth->at(x, py);
+          if (has_sil) dl_sil[r][i] = grad.silhouette->at(x, py);
+          for (int d = 0; d < DS; ++d) dl_sem[size_t(r) * DS + d][i] = grad.semantics->at(x, py, d);
+        }
+      }
+
+      for (uint64_t k = end; k-- > begin;) {
+        const uint32_t slot = bins.slots[k];
+        const uint32_t gi = bins.slot_owner[slot];
+        float* rec = &records[size_t(slot) * RW];
+        const int32_t* box = &proj.pixel_box[4 * gi];
+        const int y0 = std::max(box[1], ty0), y1 = std::min(box[3], ty0 + rows - 1);
+        const float u = proj.mean2d[2 * gi], v = proj.mean2d[2 * gi + 1];
+        const float A = proj.conic[3 * gi], B = proj.conic[3 * gi + 1], C = proj.conic[3 * gi + 2];
+        const float o = proj.opacity[gi], z = proj.p_cam[3 * gi + 2];
+        const float* c = g.colors + 3 * gi;
+        const float* h = D ? g.semantics + size_t(g.semantic_dims) * gi : nullptr;
+        const vi position = splat_i(int32_t(k - begin));  // contributes where position < last
+
+        vf acc_mx = splat(0.f), acc_my = acc_mx, acc_A = acc_mx, acc_B = acc_mx, acc_C = acc_mx,
+           acc_o = acc_mx, acc_r = acc_mx, acc_g = acc_mx, acc_b = acc_mx, acc_z = acc_mx;
+        std::fill(acc_sem.begin(), acc_sem.end(), splat(0.f));
+        bool touched = false;
+
+        RowFootprint f_rows[HS_TILE_SIZE];
+        for (int py = y0; py <= y1; ++py)
+          f_rows[py - y0] = footprint(px, float(py), u, v, A, B, C, o);
+        for (int py = y0; py <= y1; ++py) {
+          const int r = py - ty0;
+          const RowFootprint& f = f_rows[py - y0];
+          const vi ok = f.inside & (position < last[r]);
+          if (!any(ok)) continue;
+          touched = true;
+          const vf one_minus_alpha = 1.f - f.alpha;
+          const vf T_i = select(ok, T[r] / one_minus_alpha, T[r]);
+          const vf w = select(ok, f.alpha * T_i, splat(0.f));
+          const vf* dls = DS ? &dl_sem[size_t(r) * DS] : nullptr;
+
+          vf q = dl_rgb[0][r] * c[0] + dl_rgb[1][r] * c[1] + dl_rgb[2][r] * c[2] +
+                 dl_depth[r] * z + dl_sil[r];
+          for (int d = 0; d < DS; ++d) q += dls[d] * h[d];
+          const vf dL_dalpha = select(ok, T_i * q - P[r] / one_minus_alpha, splat(0.f));
+          P[r] += w * q;
+          T[r] = T_i;
+
+          acc_r += w * dl_rgb[0][r];
+          acc_g += w * dl_rgb[1][r];
+          acc_b += w * dl_rgb[2][r];
+          acc_z += w * dl_depth[r];
+          for (int d = 0; d < DS; ++d) acc_sem[d] += w * dls[d];
+
+          // alpha = o G, G = exp(-power); a clamped alpha passes no gradient.
+          const vf g_alpha = select(f.clamped, splat(0.f), dL_dalpha);
+          acc_o += g_alpha * f.G;
+          const vf dL_dpower = -g_alpha * f.alpha;
+          const float dy = v - float(py);
+          acc_mx += dL_dpower * (A * f.dx + B * dy);
+          acc_my += dL_dpower * (C * dy + B * f.dx);
+          acc_A += dL_dpower * 0.5f * f.dx * f.dx;
+          acc_B += dL_dpower * f.dx * dy;
+          acc_C += dL_dpower * (0.5f * dy * dy);
+        }
+
+        std::fill(rec, rec + RW, 0.f);  // each slot is written exactly once, here
+        if (!touched) continue;
+        rec[kRecordMean2d + 0] = sum(acc_mx);
+        rec[kRecordMean2d + 1] = sum(acc_my);
+        rec[kRecordConic + 0] = sum(acc_A);
+        rec[kRecordConic + 1] = sum(acc_B);
+        rec[kRecordConic + 2] = sum(acc_C);
+        rec[kRecordOpacity] = sum(acc_o);
+        rec[kRecordColor + 0] = sum(acc_r);
+        rec[kRecordColor + 1] = sum(acc_g);
+        rec[kRecordColor + 2] = sum(acc_b);
+        rec[kRecordDepth] = sum(acc_z);
+        for (int d = 0; d < DS; ++d) rec[kRecordSemantics + d] = sum(acc_sem[d]);
+      }
+    }
+  }
+}
+
+}  // namespace hierslam::cpu::HS_SIMD_NAMESPACE
