@@ -4,3 +4,10 @@ function(hierslam_add_app name)
   target_link_libraries(${name} PRIVATE hierslam)
   target_compile_options(${name} PRIVATE -Wall -Wextra)
 endfunction()
+
+# The executable is called hierslam_synth, like the library target, hence the _cli target name.
+hierslam_add_app(hierslam_synth_cli hierslam_synth.cpp)
+set_target_properties(hierslam_synth_cli PROPERTIES OUTPUT_NAME hierslam_synth)
+target_link_libraries(hierslam_synth_cli PRIVATE hierslam_synth)
+
+hierslam_add_app(hierslam_bench hierslam_bench.cpp)

@@ -11,9 +11,9 @@ endfunction()
 add_subdirectory(core)
 add_subdirectory(raster)
 add_subdirectory(io)
-# synth joins once it has sources.
+add_subdirectory(synth)
 add_subdirectory(slam)
 
 add_library(hierslam INTERFACE)
 target_link_libraries(hierslam INTERFACE
-  hierslam_core hierslam_raster hierslam_io hierslam_slam)
+  hierslam_core hierslam_raster hierslam_io hierslam_synth hierslam_slam)

@@ -33,15 +33,21 @@ struct SynthView {
 
 class SynthScene {
  public:
+  /// Builds the scene; throws hierslam::Error on a bad image size (each side 8..16384) or
+  /// frames < 1.
   explicit SynthScene(const SynthOptions& options);
   ~SynthScene();
   SynthScene(SynthScene&&) noexcept;
   SynthScene& operator=(SynthScene&&) noexcept;
 
+  /// The options as used: `classes` filled with builtin_replica_classes() when it was empty.
   const SynthOptions& options() const;
+  /// The class list the scene was built from (void 0 first); same as options().classes.
+  const std::vector<ClassInfo>& classes() const;
   /// Intrinsics of the generated camera (a Replica-like field of view at the chosen size).
   Intrinsics intrinsics() const;
-  /// Pose of frame i (camera-to-world) on the trajectory.
+  /// Pose of frame i (camera-to-world) on the trajectory; defined for any i, the sequence
+  /// written uses 0 .. frames-1.
   Mat4 camera_to_world(int frame) const;
   /// Ray-casts the scene from frame i's pose.
   SynthView render(int frame) const;

@@ -1,0 +1,39 @@
+# Shared by run_demo.sh and run_tests.sh: install what is missing, then configure and build.
+# Sourced, not run. Idempotent: packages already present are skipped, and so is apt-get update.
+set -euo pipefail
+
+HIERSLAM_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD_DIR="${HIERSLAM_BUILD_DIR:-$HIERSLAM_ROOT/build}"
+
+# Debian 12 packages the build, the tests and the demo need.
+HIERSLAM_PACKAGES=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev libopencv-dev nlohmann-json3-dev libgtest-dev libgmock-dev
+  python3 python3-pytest
+)
+
+install_missing_packages() {
+  local missing=()
+  for pkg in "${HIERSLAM_PACKAGES[@]}"; do
+    if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
+      missing+=("$pkg")
+    fi
+  done
+  if [ ${#missing[@]} -eq 0 ]; then
+    echo "[hierslam] all ${#HIERSLAM_PACKAGES[@]} Debian packages present"
+    return
+  fi
+  echo "[hierslam] installing: ${missing[*]}"
+  local sudo=""
+  if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+configure_and_build() {
+  echo "[hierslam] configuring $BUILD_DIR (Release)"
+  cmake -S "$HIERSLAM_ROOT" -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release > "$BUILD_DIR.configure.log" 2>&1 \
+    || { cat "$BUILD_DIR.configure.log"; exit 1; }
+  echo "[hierslam] building with $(nproc) jobs"
+  cmake --build "$BUILD_DIR" -j "$(nproc)"
+}

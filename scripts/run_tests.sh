@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds build/ in Release and runs the whole test suite with ctest
+# (GoogleTest and the Python tests). Usage: scripts/run_tests.sh [extra ctest arguments]
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+install_missing_packages
+mkdir -p "$BUILD_DIR"
+configure_and_build
+# Real sample data for the tests that read it (they skip cleanly without it).
+if [ -z "${HIERSLAM_SHARED_DATA:-}" ] && [ -d "$HIERSLAM_ROOT/../shared/data" ]; then
+  export HIERSLAM_SHARED_DATA="$HIERSLAM_ROOT/../shared/data"
+fi
+cd "$BUILD_DIR"
+ctest --output-on-failure -j "$(nproc)" "$@"
