@@ -4,6 +4,7 @@
 #include <hierslam/rasterizer.h>
 
 #include "brute_force.h"
+#include "raster/cpu/blend_dispatch.h"
 
 using namespace hierslam;
 using namespace hierslam::testing;
@@ -187,4 +188,21 @@ TEST(CpuForward, OneHugeGaussianAndEmptyTiles) {
   for (float t : e.final_T.data) untouched += (t == 1.f);
   EXPECT_GT(untouched, 70 * 50 - 200);
   EXPECT_LT(untouched, 70 * 50);
+}
+
+TEST(CpuForward, EveryCompiledVariantMatchesBruteForce) {
+  // The float blends exist once per instruction set; each one this processor runs must agree.
+  const RandomScene ds = rounded(make_random_scene(7, 1200, 75, 53, 3));
+  const auto ref = brute_force_render(ds);
+  const std::string chosen = cpu::blend_variant();
+  for (const std::string& variant : cpu::available_blend_variants()) {
+    SCOPED_TRACE(variant);
+    cpu::set_blend_variant(variant);
+    const auto tiled = tiled_render(FloatScene(ds), true, 2);
+    const Comparison c = compare(ds, tiled, ref);
+    EXPECT_EQ(c.mismatched_not_marginal, 0);
+    EXPECT_LE(c.max_error_elsewhere, 1e-5);
+  }
+  cpu::set_blend_variant(chosen);
+  EXPECT_THROW(cpu::set_blend_variant("no-such-isa"), std::runtime_error);
 }

@@ -38,10 +38,30 @@ inline bool all(vi mask) {
   std::memcpy(w, &mask, sizeof w);
   return (w[0] & w[1] & w[2] & w[3] & w[4] & w[5] & w[6] & w[7]) == ~uint64_t(0);
 }
-inline float sum(vf v) {  // a fixed order: deterministic
-  float s = 0;
-  for (int i = 0; i < 16; ++i) s += v[i];
-  return s;
+/// Bit i set where lane i of the mask is set.
+inline uint32_t lane_bits(vi mask) {
+  uint32_t bits = 0;
+  for (int i = 0; i < 16; ++i) bits |= uint32_t(mask[i] & 1) << i;
+  return bits;
+}
+/// Semantic channels are blended per (Gaussian, pixel) pair with the lanes running over the
+/// channels, in blocks of 16 (D rounded up): far fewer operations than one row vector per
+/// channel when a row has only a few contributing pixels.
+inline int semantic_blocks(int D) { return (D + 15) / 16; }
+/// Sum of the lanes as a tree of halves (a fixed order: deterministic).
+inline float sum(vf v) {
+  typedef float vf8 __attribute__((vector_size(32)));
+  typedef float vf4 __attribute__((vector_size(16)));
+  const vf8 a = __builtin_shufflevector(v, v, 0, 1, 2, 3, 4, 5, 6, 7) +
+                __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15);
+  const vf4 b = __builtin_shufflevector(a, a, 0, 1, 2, 3) + __builtin_shufflevector(a, a, 4, 5, 6, 7);
+  return (b[0] + b[2]) + (b[1] + b[3]);
+}
+/// Copies D values into SB blocks of 16 lanes, zero-padded.
+inline void load_blocks(const float* h, int D, int SB, vf* blocks) {
+  float* dst = reinterpret_cast<float*>(blocks);
+  std::memcpy(dst, h, sizeof(float) * D);
+  std::memset(dst + D, 0, sizeof(float) * (16 * SB - D));
 }
 
 /// exp(-p) for p in [0, 4.5] (the only range the blend needs), as 2^(-p log2 e): the integer
@@ -86,6 +106,24 @@ inline RowFootprint footprint(const vf& px, float py, float u, float v, float A,
   return f;
 }
 
+/// The blends visit Gaussians in depth order, i.e. at random places of the per-Gaussian
+/// arrays: without help each key waits on several cache misses. Fetch the key `ahead` places
+/// on (its Gaussian index was prefetched `ahead` keys before that).
+inline void prefetch_key(const GaussianView<float>& g, const Projected<float>& proj,
+                         const TileBins& bins, uint64_t k, uint64_t end) {
+  constexpr uint64_t ahead = 8;
+  if (k + 2 * ahead < end) __builtin_prefetch(&bins.slot_owner[bins.slots[k + 2 * ahead]]);
+  if (k + ahead >= end) return;
+  const uint32_t gi = bins.slot_owner[bins.slots[k + ahead]];
+  __builtin_prefetch(&proj.pixel_box[4 * gi]);
+  __builtin_prefetch(&proj.mean2d[2 * gi]);
+  __builtin_prefetch(&proj.conic[3 * gi]);
+  __builtin_prefetch(&proj.opacity[gi]);
+  __builtin_prefetch(&proj.p_cam[3 * gi + 2]);
+  __builtin_prefetch(&g.colors[3 * gi]);
+  if (g.semantic_dims) __builtin_prefetch(&g.semantics[size_t(g.semantic_dims) * gi]);
+}
+
 inline vf lane_x(int tx0) {
   vf x;
   for (int i = 0; i < 16; ++i) x[i] = float(tx0 + i);
@@ -104,7 +142,9 @@ inline void blend_forward_rows(const GaussianView<float>& g, const Projected<flo
   {
     vf T[16], rgb[3][16], depth[16], sil[16];
     vi last[16], done[16], blended[16];
-    std::vector<vf> sem(size_t(D) * 16);
+    const int SB = semantic_blocks(D);
+    std::vector<vf> sem(size_t(HS_TILE_PIXELS) * SB);  // [pixel][channel block]
+    std::vector<vf> h_blocks(SB);                       // the Gaussian's embedding, padded
 
 #pragma omp for schedule(dynamic, 8)
     for (int tile = 0; tile < tiles; ++tile) {
@@ -123,6 +163,7 @@ inline void blend_forward_rows(const GaussianView<float>& g, const Projected<flo
 
       const uint64_t begin = bins.tile_ranges[2 * tile], end = bins.tile_ranges[2 * tile + 1];
       for (uint64_t k = begin; k < end && rows_done < rows; ++k) {
+        prefetch_key(g, proj, bins, k, end);
         const uint32_t gi = bins.slot_owner[bins.slots[k]];
         const int32_t* box = &proj.pixel_box[4 * gi];
         const int y0 = std::max(box[1], ty0), y1 = std::min(box[3], ty0 + rows - 1);
@@ -130,7 +171,7 @@ inline void blend_forward_rows(const GaussianView<float>& g, const Projected<flo
         const float A = proj.conic[3 * gi], B = proj.conic[3 * gi + 1], C = proj.conic[3 * gi + 2];
         const float o = proj.opacity[gi], z = proj.p_cam[3 * gi + 2];
         const float* c = g.colors + 3 * gi;
-        const float* h = D ? g.semantics + size_t(g.semantic_dims) * gi : nullptr;
+        if (D) load_blocks(g.semantics + size_t(g.semantic_dims) * gi, D, SB, h_blocks.data());
         const vi position = splat_i(int32_t(k - begin) + 1);
 
         // All footprints first: the rows are independent, so their exp chains overlap.
@@ -151,8 +192,12 @@ inline void blend_forward_rows(const GaussianView<float>& g, const Projected<flo
           rgb[2][r] += c[2] * w;
           depth[r] += z * w;
           sil[r] += w;
-          vf* sem_row = D ? &sem[size_t(r) * D] : nullptr;
-          for (int d = 0; d < D; ++d) sem_row[d] += h[d] * w;
+          for (uint32_t bits = D ? lane_bits(contributes) : 0; bits; bits &= bits - 1) {
+            const int i = __builtin_ctz(bits);
+            const float wi = w[i];
+            vf* acc = &sem[size_t(r * 16 + i) * SB];
+            for (int b = 0; b < SB; ++b) acc[b] += h_blocks[b] * wi;
+          }
           T[r] = select(contributes, next_T, T[r]);
           last[r] = select_i(contributes, position, last[r]);
           blended[r] -= contributes;  // masks are -1
@@ -173,7 +218,7 @@ inline void blend_forward_rows(const GaussianView<float>& g, const Projected<flo
           out.silhouette.at(x, py) = sil[r][i];
           out.final_T.at(x, py) = T[r][i];
           out.last_index.at(x, py) = last[r][i];
-          for (int d = 0; d < D; ++d) out.semantics.at(x, py, d) = sem[size_t(r) * D + d][i];
+          if (D) std::memcpy(&out.semantics.at(x, py, 0), &sem[size_t(r * 16 + i) * SB], sizeof(float) * D);
           pairs += size_t(blended[r][i]);
         }
       }
@@ -203,7 +248,9 @@ inline void blend_backward_rows(const GaussianView<float>& g, const Projected<fl
     // gradient, so that dL/da_i = T_i q_i - P / (1 - a_i) with q_i = sum_k dL/dO_k f_ik.
     vf T[16], P[16], dl_rgb[3][16], dl_depth[16], dl_sil[16];
     vi last[16];
-    std::vector<vf> dl_sem(size_t(DS) * 16), acc_sem(DS);
+    const int SB = semantic_blocks(DS);
+    std::vector<vf> dl_sem(size_t(HS_TILE_PIXELS) * SB);  // [pixel][channel block]
+    std::vector<vf> h_blocks(SB), acc_sem(SB);
 
 #pragma omp for schedule(dynamic, 8)
     for (int tile = 0; tile < tiles; ++tile) {
@@ -218,7 +265,8 @@ inline void blend_backward_rows(const GaussianView<float>& g, const Projected<fl
         T[r] = P[r] = dl_rgb[0][r] = dl_rgb[1][r] = dl_rgb[2][r] = dl_depth[r] = dl_sil[r] =
             splat(0.f);
         last[r] = splat_i(0);  // lanes past the image edge keep last = 0: never contribute
-        for (int d = 0; d < DS; ++d) dl_sem[size_t(r) * DS + d] = splat(0.f);
+        for (int i = 0; i < 16; ++i)
+          for (int b = 0; b < SB; ++b) dl_sem[size_t(r * 16 + i) * SB + b] = splat(0.f);
         for (int i = 0; i < lanes; ++i) {
           const int x = tx0 + i;
           T[r][i] = final_T.at(x, py);
@@ -227,11 +275,22 @@ inline void blend_backward_rows(const GaussianView<float>& g, const Projected<fl
             for (int ch = 0; ch < 3; ++ch) dl_rgb[ch][r][i] = grad.color->at(x, py, ch);
           if (has_depth) dl_depth[r][i] = grad.depth->at(x, py);
           if (has_sil) dl_sil[r][i] = grad.silhouette->at(x, py);
-          for (int d = 0; d < DS; ++d) dl_sem[size_t(r) * DS + d][i] = grad.semantics->at(x, py, d);
+          if (DS) std::memcpy(&dl_sem[size_t(r * 16 + i) * SB], &grad.semantics->at(x, py, 0), sizeof(float) * DS);
         }
       }
 
       for (uint64_t k = end; k-- > begin;) {
+        if (k >= begin + 16) {  // the same prefetch, walking backwards
+          __builtin_prefetch(&bins.slot_owner[bins.slots[k - 16]]);
+          const uint32_t ga = bins.slot_owner[bins.slots[k - 8]];
+          __builtin_prefetch(&proj.pixel_box[4 * ga]);
+          __builtin_prefetch(&proj.mean2d[2 * ga]);
+          __builtin_prefetch(&proj.conic[3 * ga]);
+          __builtin_prefetch(&proj.opacity[ga]);
+          __builtin_prefetch(&proj.p_cam[3 * ga + 2]);
+          __builtin_prefetch(&g.colors[3 * ga]);
+          if (DS) __builtin_prefetch(&g.semantics[size_t(g.semantic_dims) * ga]);
+        }
         const uint32_t slot = bins.slots[k];
         const uint32_t gi = bins.slot_owner[slot];
         float* rec = &records[size_t(slot) * RW];
@@ -241,7 +300,7 @@ inline void blend_backward_rows(const GaussianView<float>& g, const Projected<fl
         const float A = proj.conic[3 * gi], B = proj.conic[3 * gi + 1], C = proj.conic[3 * gi + 2];
         const float o = proj.opacity[gi], z = proj.p_cam[3 * gi + 2];
         const float* c = g.colors + 3 * gi;
-        const float* h = D ? g.semantics + size_t(g.semantic_dims) * gi : nullptr;
+        if (DS) load_blocks(g.semantics + size_t(g.semantic_dims) * gi, DS, SB, h_blocks.data());
         const vi position = splat_i(int32_t(k - begin));  // contributes where position < last
 
         vf acc_mx = splat(0.f), acc_my = acc_mx, acc_A = acc_mx, acc_B = acc_mx, acc_C = acc_mx,
@@ -261,11 +320,24 @@ inline void blend_backward_rows(const GaussianView<float>& g, const Projected<fl
           const vf one_minus_alpha = 1.f - f.alpha;
           const vf T_i = select(ok, T[r] / one_minus_alpha, T[r]);
           const vf w = select(ok, f.alpha * T_i, splat(0.f));
-          const vf* dls = DS ? &dl_sem[size_t(r) * DS] : nullptr;
+          const uint32_t ok_bits = DS ? lane_bits(ok) : 0;
 
+          // q = sum_k dL/dO_k f_k; the semantic part is a dot product per pixel.
           vf q = dl_rgb[0][r] * c[0] + dl_rgb[1][r] * c[1] + dl_rgb[2][r] * c[2] +
                  dl_depth[r] * z + dl_sil[r];
-          for (int d = 0; d < DS; ++d) q += dls[d] * h[d];
+          if (ok_bits) {
+            alignas(64) float q_sem[16] = {};
+            for (uint32_t bits = ok_bits; bits; bits &= bits - 1) {
+              const int i = __builtin_ctz(bits);
+              const vf* dl = &dl_sem[size_t(r * 16 + i) * SB];
+              vf dot = dl[0] * h_blocks[0];
+              for (int b = 1; b < SB; ++b) dot += dl[b] * h_blocks[b];
+              q_sem[i] = sum(dot);
+            }
+            vf qs;
+            std::memcpy(&qs, q_sem, sizeof qs);
+            q += qs;
+          }
           const vf dL_dalpha = select(ok, T_i * q - P[r] / one_minus_alpha, splat(0.f));
           P[r] += w * q;
           T[r] = T_i;
@@ -274,7 +346,12 @@ inline void blend_backward_rows(const GaussianView<float>& g, const Projected<fl
           acc_g += w * dl_rgb[1][r];
           acc_b += w * dl_rgb[2][r];
           acc_z += w * dl_depth[r];
-          for (int d = 0; d < DS; ++d) acc_sem[d] += w * dls[d];
+          for (uint32_t bits = ok_bits; bits; bits &= bits - 1) {  // dL/dh += w dL/dH
+            const int i = __builtin_ctz(bits);
+            const float wi = w[i];
+            const vf* dl = &dl_sem[size_t(r * 16 + i) * SB];
+            for (int b = 0; b < SB; ++b) acc_sem[b] += dl[b] * wi;
+          }
 
           // alpha = o G, G = exp(-power); a clamped alpha passes no gradient.
           const vf g_alpha = select(f.clamped, splat(0.f), dL_dalpha);
@@ -300,7 +377,7 @@ inline void blend_backward_rows(const GaussianView<float>& g, const Projected<fl
         rec[kRecordColor + 1] = sum(acc_g);
         rec[kRecordColor + 2] = sum(acc_b);
         rec[kRecordDepth] = sum(acc_z);
-        for (int d = 0; d < DS; ++d) rec[kRecordSemantics + d] = sum(acc_sem[d]);
+        for (int d = 0; d < DS; ++d) rec[kRecordSemantics + d] = acc_sem[d / 16][d % 16];
       }
     }
   }
