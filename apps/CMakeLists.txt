@@ -11,3 +11,4 @@ set_target_properties(hierslam_synth_cli PROPERTIES OUTPUT_NAME hierslam_synth)
 target_link_libraries(hierslam_synth_cli PRIVATE hierslam_synth)
 
 hierslam_add_app(hierslam_bench hierslam_bench.cpp)
+hierslam_add_app(hierslam_render hierslam_render.cpp)

@@ -11,9 +11,11 @@ endfunction()
 add_subdirectory(core)
 add_subdirectory(raster)
 add_subdirectory(io)
+add_subdirectory(losses)
+add_subdirectory(eval)
 add_subdirectory(synth)
 add_subdirectory(slam)
 
 add_library(hierslam INTERFACE)
 target_link_libraries(hierslam INTERFACE
-  hierslam_core hierslam_raster hierslam_io hierslam_synth hierslam_slam)
+  hierslam_core hierslam_raster hierslam_losses hierslam_eval hierslam_io hierslam_synth hierslam_slam)

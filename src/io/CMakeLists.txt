@@ -1,5 +1,6 @@
 hierslam_add_layer(io
   class_list.cpp
+  image_writing.cpp
   text_files.cpp
   image_files.cpp
   pose_files.cpp

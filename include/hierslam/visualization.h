@@ -1,0 +1,22 @@
+#pragma once
+// Pictures people look at: colour and depth renders as PNG files, and panels that put a
+// render beside its input.
+#include <string>
+#include <vector>
+
+#include <hierslam/image.h>
+
+namespace hierslam {
+
+/// RGB in [0, 1] (W x H x 3) to an 8-bit PNG.
+void save_color_png(const std::string& path, const ImageF& rgb);
+/// Depth in metres (W x H x 1) through the turbo colour map over [0, max_depth]; 0 is black.
+void save_depth_png(const std::string& path, const ImageF& depth, float max_depth);
+/// The colour-mapped depth as an RGB image in [0, 1] (for panels).
+ImageF colorize_depth(const ImageF& depth, float max_depth);
+/// Images of the same height side by side (W_total x H x 3), each optionally labelled in its
+/// top-left corner; written as PNG.
+void save_panel_png(const std::string& path, const std::vector<ImageF>& images,
+                    const std::vector<std::string>& labels = {});
+
+}  // namespace hierslam

@@ -1,0 +1,63 @@
+// PSNR, depth L1 and the invalid-depth zeroing of the evaluation.
+#include <hierslam/error.h>
+#include <hierslam/evaluation.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace hierslam {
+
+namespace {
+
+std::string shape(const ImageF& im) {
+  return std::to_string(im.width) + "x" + std::to_string(im.height) + "x" +
+         std::to_string(im.channels);
+}
+
+bool valid_depth(float d) { return std::isfinite(d) && d > 0; }
+
+}  // namespace
+
+void zero_invalid_depth(ImageF& image, const ImageF& depth) {
+  if (depth.width != image.width || depth.height != image.height || depth.channels != 1)
+    throw Error("zero_invalid_depth: depth is " + shape(depth) + ", image " + shape(image) +
+                " (expected depth " + std::to_string(image.width) + "x" +
+                std::to_string(image.height) + "x1)");
+  for (size_t p = 0; p < image.pixels(); ++p)
+    if (!valid_depth(depth.data[p]))
+      for (int c = 0; c < image.channels; ++c) image.data[p * image.channels + c] = 0.f;
+}
+
+double psnr(const ImageF& a, const ImageF& b) {
+  if (a.width != b.width || a.height != b.height || a.channels != b.channels || a.empty())
+    throw Error("psnr: the images must be non-empty and of one shape, got " + shape(a) +
+                " and " + shape(b));
+  double sum_sq = 0;
+  for (size_t i = 0; i < a.data.size(); ++i) {
+    const double d = double(a.data[i]) - double(b.data[i]);
+    sum_sq += d * d;
+  }
+  const double mse = sum_sq / a.data.size();
+  if (mse == 0) return std::numeric_limits<double>::infinity();
+  return -10.0 * std::log10(mse);  // 20 log10(1 / sqrt(mse)) with peak 1
+}
+
+double depth_l1(const ImageF& rendered, const ImageF& observed) {
+  if (rendered.width != observed.width || rendered.height != observed.height ||
+      rendered.channels != 1 || observed.channels != 1)
+    throw Error("depth_l1: depths must be W x H x 1 of one size, got " + shape(rendered) +
+                " and " + shape(observed));
+  double sum = 0;
+  size_t count = 0;
+  for (size_t p = 0; p < rendered.data.size(); ++p) {
+    const float r = rendered.data[p], o = observed.data[p];
+    if (!valid_depth(r) || !valid_depth(o)) continue;
+    sum += std::abs(double(r) - double(o));
+    ++count;
+  }
+  if (count == 0) throw Error("depth_l1: no pixel has valid rendered and observed depth");
+  return sum / count;
+}
+
+}  // namespace hierslam
