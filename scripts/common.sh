@@ -9,7 +9,7 @@ BUILD_DIR="${HIERSLAM_BUILD_DIR:-$HIERSLAM_ROOT/build}"
 HIERSLAM_PACKAGES=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libopencv-dev nlohmann-json3-dev libgtest-dev libgmock-dev
-  python3 python3-pytest
+  python3 python3-pytest wordnet-base
 )
 
 install_missing_packages() {
@@ -31,9 +31,10 @@ install_missing_packages() {
 }
 
 configure_and_build() {
+  mkdir -p "$BUILD_DIR"
   echo "[hierslam] configuring $BUILD_DIR (Release)"
-  cmake -S "$HIERSLAM_ROOT" -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release > "$BUILD_DIR.configure.log" 2>&1 \
-    || { cat "$BUILD_DIR.configure.log"; exit 1; }
+  cmake -S "$HIERSLAM_ROOT" -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release > "$BUILD_DIR/configure.log" 2>&1 \
+    || { cat "$BUILD_DIR/configure.log"; exit 1; }
   echo "[hierslam] building with $(nproc) jobs"
   cmake --build "$BUILD_DIR" -j "$(nproc)"
 }

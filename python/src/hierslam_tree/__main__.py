@@ -1,0 +1,4 @@
+"""Allow ``python -m hierslam_tree``."""
+from .cli import main
+
+raise SystemExit(main())
