@@ -12,3 +12,5 @@ target_link_libraries(hierslam_synth_cli PRIVATE hierslam_synth)
 
 hierslam_add_app(hierslam_bench hierslam_bench.cpp)
 hierslam_add_app(hierslam_render hierslam_render.cpp)
+hierslam_add_app(hierslam_run hierslam_run.cpp)
+target_link_libraries(hierslam_run PRIVATE nlohmann_json::nlohmann_json)

@@ -14,8 +14,9 @@ add_subdirectory(io)
 add_subdirectory(losses)
 add_subdirectory(eval)
 add_subdirectory(synth)
+add_subdirectory(optim)
 add_subdirectory(slam)
 
 add_library(hierslam INTERFACE)
 target_link_libraries(hierslam INTERFACE
-  hierslam_core hierslam_raster hierslam_losses hierslam_eval hierslam_io hierslam_synth hierslam_slam)
+  hierslam_core hierslam_raster hierslam_losses hierslam_eval hierslam_io hierslam_synth hierslam_optim hierslam_slam)

@@ -12,7 +12,8 @@ function(hierslam_add_test name layer)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_FUNCTION_LIST_DIR})
   target_compile_definitions(${name} PRIVATE
     HIERSLAM_SHARED_DATA_DEFAULT="${HIERSLAM_SHARED_DATA_DEFAULT}"
-    HIERSLAM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+    HIERSLAM_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+    HIERSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} TEST_PREFIX "${layer}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
@@ -23,3 +24,4 @@ add_subdirectory(losses)
 add_subdirectory(eval)
 add_subdirectory(synth)
 add_subdirectory(python)
+add_subdirectory(slam)

@@ -52,6 +52,10 @@ class Dataset {
   virtual std::vector<ClassInfo> classes() const = 0;
   /// Reads frame i; throws hierslam::Error naming the file on a missing, corrupt or mis-sized file.
   virtual Frame load(size_t i) const = 0;
+  /// Frame i's ground-truth camera-to-world pose (what load(i) would give), without its images.
+  virtual std::optional<Mat4> ground_truth(size_t i) const = 0;
+  /// Frame i's timestamp (what load(i) would give).
+  virtual double timestamp(size_t i) const = 0;
 };
 
 /// Opens `<data_root>/<sequence>` as a dataset of the given kind. Throws hierslam::Error saying

@@ -26,6 +26,10 @@ Vec6 se3_log(const Mat4& T);
 Mat4 se3_inverse(const Mat4& T);
 /// exp(xi^) * T, the left update of FORMATS.md.
 Mat4 se3_left_update(const Vec6& xi, const Mat4& T);
+/// T with its rotation projected back onto SO(3) (through a normalised quaternion). Products
+/// of poses drift from orthonormal in floating point, and a constant-velocity prediction
+/// (T_last T_prev^-1 T_last with transposes as inverses) amplifies that drift every frame.
+Mat4 se3_orthonormalize(const Mat4& T);
 /// True when T is finite, its last row is (0 0 0 1) and its rotation is orthonormal to `tol`.
 bool is_valid_rigid(const Mat4& T, double tol = 1e-4);
 

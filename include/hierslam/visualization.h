@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include <hierslam/image.h>
 
 namespace hierslam {
@@ -18,5 +20,11 @@ ImageF colorize_depth(const ImageF& depth, float max_depth);
 /// top-left corner; written as PNG.
 void save_panel_png(const std::string& path, const std::vector<ImageF>& images,
                     const std::vector<std::string>& labels = {});
+
+/// A top view of camera centres: the estimate and (when not empty) the ground truth, drawn in
+/// the plane of the trajectory's two main directions, with a metre scale. Written as PNG.
+void save_trajectory_plot(const std::string& path, const std::vector<Eigen::Vector3d>& estimate,
+                          const std::vector<Eigen::Vector3d>& ground_truth,
+                          const std::string& title = "");
 
 }  // namespace hierslam

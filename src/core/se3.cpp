@@ -68,6 +68,13 @@ Mat4 se3_inverse(const Mat4& T) {
 
 Mat4 se3_left_update(const Vec6& xi, const Mat4& T) { return se3_exp(xi) * T; }
 
+Mat4 se3_orthonormalize(const Mat4& T) {
+  Mat4 out = T;
+  out.topLeftCorner<3, 3>() = Eigen::Quaterniond(T.topLeftCorner<3, 3>()).normalized().toRotationMatrix();
+  out.row(3) << 0, 0, 0, 1;
+  return out;
+}
+
 bool is_valid_rigid(const Mat4& T, double tol) {
   if (!T.allFinite()) return false;
   if (std::abs(T(3, 0)) > tol || std::abs(T(3, 1)) > tol || std::abs(T(3, 2)) > tol ||

@@ -54,10 +54,7 @@ class FileDataset final : public Dataset {
   std::vector<ClassInfo> classes() const override { return index_.classes; }
 
   Frame load(size_t i) const override {
-    if (i >= size())
-      throw Error(index_.kind + " " + index_.path + ": frame " + std::to_string(i) +
-                  " out of range (the dataset has " + std::to_string(size()) + ")");
-    const FrameSource& source = index_.frames[i];
+    const FrameSource& source = at(i);
     const cv::Size stored(index_.intrinsics.width, index_.intrinsics.height);
 
     const cv::Mat depth = read_depth_file(source.depth_path);
@@ -91,13 +88,28 @@ class FileDataset final : public Dataset {
 
     Frame frame = build_frame(color, depth, labels, index_.depth_scale, options_.crop_edge, delivered_);
     frame.index = static_cast<int>(i);
-    frame.timestamp = source.timestamp.value_or(static_cast<double>(i));
-    frame.gt_camera_to_world =
-        source.pose_path.empty() ? source.gt_camera_to_world : read_pose_matrix_file(source.pose_path);
+    frame.timestamp = timestamp(i);
+    frame.gt_camera_to_world = ground_truth(i);
     return frame;
   }
 
+  std::optional<Mat4> ground_truth(size_t i) const override {
+    const FrameSource& source = at(i);
+    return source.pose_path.empty() ? source.gt_camera_to_world : read_pose_matrix_file(source.pose_path);
+  }
+
+  double timestamp(size_t i) const override {
+    return at(i).timestamp.value_or(static_cast<double>(i));
+  }
+
  private:
+  const FrameSource& at(size_t i) const {
+    if (i >= size())
+      throw Error(index_.kind + " " + index_.path + ": frame " + std::to_string(i) +
+                  " out of range (the dataset has " + std::to_string(size()) + ")");
+    return index_.frames[i];
+  }
+
   SequenceIndex index_;  // frames already thinned by stride and max_frames
   DatasetOptions options_;
   Intrinsics delivered_;

@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+
+#include <Eigen/Eigenvalues>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -85,6 +88,74 @@ void save_panel_png(const std::string& path, const std::vector<ImageF>& images,
   cv::Mat panel;
   cv::hconcat(parts, panel);
   write_png(path, panel);
+}
+
+}  // namespace hierslam
+
+namespace hierslam {
+
+void save_trajectory_plot(const std::string& path, const std::vector<Eigen::Vector3d>& estimate,
+                          const std::vector<Eigen::Vector3d>& ground_truth, const std::string& title) {
+  const std::vector<Eigen::Vector3d>& ref = ground_truth.empty() ? estimate : ground_truth;
+  if (ref.empty()) throw Error(path + ": no positions to plot");
+  // The plane of the two main directions of the reference positions (PCA), so a "top view"
+  // needs no knowledge of which axis is up.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : ref) mean += p;
+  mean /= double(ref.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : ref) cov += (p - mean) * (p - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  Eigen::Vector3d a = eig.eigenvectors().col(2), b = eig.eigenvectors().col(1);
+  if (cov.norm() < 1e-12) a = Eigen::Vector3d::UnitX(), b = Eigen::Vector3d::UnitY();
+  const auto plane = [&](const Eigen::Vector3d& p) {
+    return Eigen::Vector2d((p - mean).dot(a), (p - mean).dot(b));
+  };
+  Eigen::Vector2d lo(1e30, 1e30), hi(-1e30, -1e30);
+  for (const auto* traj : {&estimate, &ground_truth})
+    for (const auto& p : *traj) {
+      lo = lo.cwiseMin(plane(p));
+      hi = hi.cwiseMax(plane(p));
+    }
+  const double span = std::max({hi.x() - lo.x(), hi.y() - lo.y(), 1e-3});
+  const int size = 800, margin = 60;
+  const double scale = (size - 2 * margin) / span;
+  const Eigen::Vector2d centre = 0.5 * (lo + hi);
+  const auto pixel = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector2d q = (plane(p) - centre) * scale;
+    return cv::Point(int(std::lround(size / 2 + q.x())), int(std::lround(size / 2 - q.y())));
+  };
+  cv::Mat img(size, size, CV_8UC3, cv::Scalar(255, 255, 255));
+  // Grid at a round metre step.
+  double step = std::pow(10.0, std::floor(std::log10(span / 2)));
+  if (span / step > 8) step *= 2;
+  const double x0 = std::floor((centre.x() - span) / step) * step;
+  for (double x = x0; x < centre.x() + span; x += step) {
+    const int px = int(std::lround(size / 2 + (x - centre.x()) * scale));
+    cv::line(img, {px, 0}, {px, size}, cv::Scalar(235, 235, 235), 1);
+  }
+  const double y0 = std::floor((centre.y() - span) / step) * step;
+  for (double y = y0; y < centre.y() + span; y += step) {
+    const int py = int(std::lround(size / 2 - (y - centre.y()) * scale));
+    cv::line(img, {0, py}, {size, py}, cv::Scalar(235, 235, 235), 1);
+  }
+  const auto polyline = [&](const std::vector<Eigen::Vector3d>& traj, const cv::Scalar& colour) {
+    for (size_t i = 1; i < traj.size(); ++i)
+      cv::line(img, pixel(traj[i - 1]), pixel(traj[i]), colour, 2, cv::LINE_AA);
+    if (!traj.empty()) cv::circle(img, pixel(traj.front()), 6, colour, 2, cv::LINE_AA);
+  };
+  polyline(ground_truth, cv::Scalar(60, 160, 60));
+  polyline(estimate, cv::Scalar(40, 40, 220));
+  const auto text = [&](const std::string& s, cv::Point at, const cv::Scalar& c) {
+    cv::putText(img, s, at, cv::FONT_HERSHEY_SIMPLEX, 0.55, c, 1, cv::LINE_AA);
+  };
+  if (!title.empty()) text(title, {margin, 30}, cv::Scalar(0, 0, 0));
+  text("estimate", {size - 190, 30}, cv::Scalar(40, 40, 220));
+  if (!ground_truth.empty()) text("ground truth", {size - 190, 52}, cv::Scalar(60, 160, 60));
+  char grid[64];
+  std::snprintf(grid, sizeof grid, "grid %.3g m, o = first frame", step);
+  text(grid, {margin, size - 20}, cv::Scalar(80, 80, 80));
+  write_png(path, img);
 }
 
 }  // namespace hierslam

@@ -1,3 +1,14 @@
-hierslam_add_layer(slam map_init.cpp)
+hierslam_add_layer(slam
+  map_init.cpp
+  config.cpp
+  system.cpp
+  checkpoint.cpp
+  tracking/tracking_loss.cpp
+  tracking/tracker_adam.cpp
+  tracking/tracker_factory.cpp
+  mapping/keyframes.cpp
+  mapping/densify.cpp
+  mapping/optimize_map.cpp
+  run.cpp)
 target_link_libraries(hierslam_slam PUBLIC hierslam_core hierslam_raster hierslam_io
-  PRIVATE OpenMP::OpenMP_CXX)
+  PRIVATE hierslam_losses hierslam_eval hierslam_optim OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)

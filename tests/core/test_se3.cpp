@@ -66,3 +66,17 @@ TEST(Intrinsics, ScaleKeepsPixelCentres) {
   EXPECT_TRUE(c.valid());
   EXPECT_FALSE(Intrinsics{}.valid());
 }
+
+TEST(Se3, OrthonormalizeStopsConstantVelocityDrift) {
+  // T_next = T_last T_prev^-1 T_last repeated: without re-projection the rotation's drift
+  // from orthonormal grows geometrically (it reached 1e-4 in 40 frames in a real run).
+  Mat4 prev = se3_exp((Vec6() << 0.01, 0, 0, 0.002, 0.001, 0).finished());
+  Mat4 last = se3_exp((Vec6() << 0.02, 0, 0, 0.004, 0.002, 0).finished());
+  prev.topLeftCorner<3, 3>() *= 1 + 1e-9;  // a small drift, as products leave
+  for (int i = 0; i < 200; ++i) {
+    const Mat4 next = se3_orthonormalize(last * se3_inverse(prev) * last);
+    prev = last;
+    last = next;
+  }
+  EXPECT_TRUE(is_valid_rigid(last, 1e-12));
+}

@@ -1,0 +1,42 @@
+#pragma once
+// A whole SLAM run over a dataset, with its outputs (FORMATS.md "Outputs of hierslam_run"):
+// traj_est.txt / traj_gt.txt, metrics.json, map.ply, renders/, trajectory.png, config.json,
+// and checkpoints/ every config.checkpoint_every frames, from which resume continues.
+#include <functional>
+#include <map>
+#include <string>
+
+#include <hierslam/dataset.h>
+#include <hierslam/slam.h>
+
+namespace hierslam {
+
+struct RunOptions {
+  std::string out_dir;          ///< created if missing
+  bool resume = false;          ///< continue from out_dir/checkpoints/latest.bin
+  std::string backend = "cpu";  ///< rasterizer backend
+  int semantic_dims = 0;
+  /// Called after every frame with its report, the frames done and the total.
+  std::function<void(const FrameReport&, size_t done, size_t total)> on_frame;
+  /// Called for messages worth a line of the log (failed tracks, checkpoints, evaluation).
+  std::function<void(const std::string&)> on_message;
+  /// Polled between frames; returning true stops the run after writing a checkpoint and the
+  /// trajectory so far (run_slam then returns with RunMetrics::stopped set).
+  std::function<bool()> should_stop;
+};
+
+/// The metrics of a finished run, as written to metrics.json (numbers by key; the keys of
+/// FORMATS.md). Values that do not apply are absent.
+struct RunMetrics {
+  std::map<std::string, double> values;
+  std::string json;  ///< metrics.json's text
+  bool stopped = false;  ///< should_stop ended the run early: no metrics were computed
+  size_t frames_done = 0;
+};
+
+/// Runs SLAM over every frame of `dataset` and writes the outputs into options.out_dir.
+/// When stopped (an exception, a signal), what was written stays: the last checkpoint and the
+/// trajectory so far (traj_est.txt is rewritten at every checkpoint).
+RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunOptions& options);
+
+}  // namespace hierslam

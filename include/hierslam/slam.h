@@ -1,0 +1,126 @@
+#pragma once
+// The SLAM loop: track each frame against the map, and every map_every-th frame densify and
+// optimise the map over a window of overlapping keyframes (REFERENCE.md sections 1 and 2).
+//
+//   SlamConfig config = load_slam_config("configs/replica.json");
+//   SlamSystem slam(config, dataset->intrinsics(), make_cpu_rasterizer(), dataset->size());
+//   for (size_t i = 0; i < dataset->size(); ++i) slam.process(dataset->load(i));
+//   slam.trajectory();  // world-to-camera estimates
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <hierslam/camera.h>
+#include <hierslam/dataset.h>
+#include <hierslam/gaussian_map.h>
+#include <hierslam/rasterizer.h>
+#include <hierslam/tracking.h>
+
+namespace hierslam {
+
+struct MappingConfig {
+  int iterations = 60;       ///< per mapping step
+  /// Iterations of the first mapping step (frame 0's map anchors every later track; with only
+  /// 60, the tracking minimum of frame 1 sits millimetres off on generated data).
+  int first_frame_iterations = 200;
+  int map_every = 8;         ///< a mapping step at frame 0 and every t with (t + 1) % map_every == 0
+  int keyframe_every = 5;    ///< keyframes: frame 0, (t + 1) % keyframe_every == 0, second-to-last
+  int window = 24;           ///< keyframes optimised together, current frame included
+  int overlap_pixels = 1600; ///< pixels sampled to test a keyframe's overlap with the frame
+  int overlap_border = 20;   ///< px kept clear of the keyframe's border in that test
+  // Learning rates of the per-parameter Adam groups (re-created at every mapping step).
+  double lr_means = 1e-4;
+  double lr_colors = 2.5e-3;
+  double lr_opacity = 0.05;
+  double lr_log_radii = 1e-3;
+  double lr_semantics = 0.05;
+  // Loss: depth_weight * mean depth L1 + color_weight * ((1 - ssim_weight) L1 + ssim_weight (1 - SSIM))
+  //       + semantic_weight * L_sem (the semantic loss comes with the semantic modes).
+  double depth_weight = 1.0;
+  double color_weight = 0.5;
+  double ssim_weight = 0.2;
+  double semantic_weight = 0.2;
+  // Densification before each mapping step: a Gaussian per pixel with valid depth where the
+  // silhouette is below densify_silhouette, or where the render lies behind the observation
+  // by more than densify_depth_factor x the median depth error.
+  double densify_silhouette = 0.5;
+  double densify_depth_factor = 50.0;
+  // Pruning at the listed mapping iterations: opacity below prune_opacity, or radius above
+  // prune_radius_factor x the scene radius (max depth of frame 0 / 3).
+  double prune_opacity = 0.005;
+  double prune_radius_factor = 0.1;
+  std::vector<int> prune_iterations = {0, 20};
+};
+
+struct SlamConfig {
+  TrackingConfig tracking;
+  MappingConfig mapping;
+  /// Resize every frame by this factor (0.5 halves each side); 1 keeps the data's size.
+  double downscale = 1.0;
+  int crop_edge = 0;
+  /// Evaluate frame 0 and every t with (t + 1) % eval_every == 0.
+  int eval_every = 5;
+  /// Write a checkpoint every this many frames (0: never).
+  int checkpoint_every = 100;
+  /// Seed of every random choice (window sampling, new embeddings): same seed, same run.
+  uint64_t seed = 0;
+  /// The file it was read from, for messages ("" when built in code).
+  std::string source;
+};
+
+/// Reads a config JSON (see configs/). Keys not given keep the defaults above; an unknown
+/// key, a value of the wrong type or out of range is an error naming the file and the key.
+SlamConfig load_slam_config(const std::string& path);
+/// The config as JSON text (every key), as written into a run's output folder.
+std::string slam_config_to_json(const SlamConfig& config);
+
+/// What one frame did.
+struct FrameReport {
+  int index = 0;
+  TrackingResult tracking;     ///< frame 0 is not tracked: anchored at its ground truth
+  bool tracked = false;
+  bool mapped = false;         ///< a mapping step ran after this frame
+  bool keyframe = false;
+  size_t gaussians_added = 0;  ///< by densification
+  size_t gaussians_pruned = 0;
+  int mapping_iterations = 0;
+  double mapping_seconds = 0;
+  double mapping_final_loss = 0;
+  bool loss_jump = false;      ///< tracking loss per pixel jumped (see TrackingConfig::loss_jump)
+};
+
+class SlamSystem {
+ public:
+  /// `num_frames` (0 = unknown, as in streaming) lets the second-to-last frame be a keyframe.
+  SlamSystem(const SlamConfig& config, const Intrinsics& intrinsics,
+             std::unique_ptr<Rasterizer> rasterizer, size_t num_frames = 0,
+             int semantic_dims = 0);
+  ~SlamSystem();
+  SlamSystem(const SlamSystem&) = delete;
+  SlamSystem& operator=(const SlamSystem&) = delete;
+
+  /// Tracks frame `frame.index` (which must be the next one), then maps when it is due.
+  FrameReport process(const Frame& frame);
+
+  const GaussianMap& map() const;
+  /// World-to-camera estimates of the frames processed so far.
+  const std::vector<Mat4>& trajectory() const;
+  const SlamConfig& config() const;
+  Rasterizer& rasterizer();
+  size_t frames_processed() const;
+  size_t keyframe_count() const;
+  /// Bytes held for keyframes (their images are kept compact: 8-bit colour, 16-bit depth).
+  size_t keyframe_bytes() const;
+
+  /// Everything needed to continue bit for bit: map, keyframes, poses, counters.
+  void save_checkpoint(const std::string& path) const;
+  /// Restores a checkpoint written by save_checkpoint with the same config and intrinsics.
+  void load_checkpoint(const std::string& path);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hierslam

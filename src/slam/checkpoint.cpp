@@ -1,0 +1,188 @@
+// Checkpoints: one binary file holding everything the loop carries from frame to frame (the
+// map, keyframes, poses, scene radius, the loss of the last frame). Random draws are keyed by
+// frame (random.h) and the mapping optimizer is re-created every step, so nothing else is
+// needed for a resumed run to match an uninterrupted one bit for bit. The file is written to
+// a temporary name and renamed, so a run stopped while writing keeps the previous checkpoint.
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <hierslam/error.h>
+#include <hierslam/slam.h>
+
+#include "slam/system_state.h"
+
+namespace hierslam {
+namespace {
+
+constexpr char kMagic[8] = {'H', 'S', 'C', 'K', 'P', 'T', '0', '1'};
+
+class Writer {
+ public:
+  explicit Writer(std::ofstream& out) : out_(out) {}
+  template <typename T>
+  void pod(const T& v) { out_.write(reinterpret_cast<const char*>(&v), sizeof v); }
+  template <typename T>
+  void vec(const std::vector<T>& v) {
+    pod(uint64_t(v.size()));
+    out_.write(reinterpret_cast<const char*>(v.data()), std::streamsize(v.size() * sizeof(T)));
+  }
+  void floats(const float* p, size_t n) {
+    pod(uint64_t(n));
+    out_.write(reinterpret_cast<const char*>(p), std::streamsize(n * sizeof(float)));
+  }
+  void str(const std::string& s) { vec(std::vector<char>(s.begin(), s.end())); }
+  void mat(const Mat4& m) { out_.write(reinterpret_cast<const char*>(m.data()), sizeof(double) * 16); }
+
+ private:
+  std::ofstream& out_;
+};
+
+class Reader {
+ public:
+  Reader(std::ifstream& in, std::string path) : in_(in), path_(std::move(path)) {}
+  template <typename T>
+  T pod() {
+    T v;
+    read(&v, sizeof v);
+    return v;
+  }
+  template <typename T>
+  std::vector<T> vec(uint64_t max_count = uint64_t(1) << 36) {
+    const uint64_t n = pod<uint64_t>();
+    if (n > max_count) fail("a block claims " + std::to_string(n) + " entries");
+    std::vector<T> v(n);
+    read(v.data(), n * sizeof(T));
+    return v;
+  }
+  std::string str() {
+    const auto v = vec<char>(1 << 24);
+    return std::string(v.begin(), v.end());
+  }
+  Mat4 mat() {
+    Mat4 m;
+    read(m.data(), sizeof(double) * 16);
+    return m;
+  }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw Error(path_ + ": corrupt checkpoint (" + what + ")");
+  }
+
+ private:
+  void read(void* p, size_t bytes) {
+    in_.read(reinterpret_cast<char*>(p), std::streamsize(bytes));
+    if (!in_) fail("it ends early");
+  }
+  std::ifstream& in_;
+  std::string path_;
+};
+
+}  // namespace
+
+void SlamSystem::save_checkpoint(const std::string& path) const {
+  const Impl& s = *impl_;
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw Error(tmp + ": cannot write checkpoint");
+    Writer w(out);
+    out.write(kMagic, sizeof kMagic);
+    w.str(slam_config_to_json(s.config));
+    w.pod(s.intrinsics);
+    w.pod(uint64_t(s.num_frames));
+    w.pod(s.scene_radius);
+    w.pod(s.last_loss_per_pixel);
+    w.pod(uint64_t(s.trajectory.size()));
+    for (const Mat4& m : s.trajectory) w.mat(m);
+    const size_t n = s.map.size();
+    const int D = s.map.semantic_dims();
+    w.pod(int32_t(D));
+    w.floats(s.map.means(), 3 * n);
+    w.floats(s.map.log_radii(), n);
+    w.floats(s.map.colors(), 3 * n);
+    w.floats(s.map.opacity_logits(), n);
+    w.floats(s.map.semantics(), size_t(D) * n);
+    w.pod(uint64_t(s.keyframes.size()));
+    for (const auto& k : s.keyframes) {
+      w.pod(int32_t(k.index));
+      w.mat(k.world_to_camera);
+      w.pod(k.intrinsics);
+      w.vec(k.color);
+      w.vec(k.depth);
+    }
+    out.write(kMagic, sizeof kMagic);  // a complete file ends with the magic again
+    if (!out) throw Error(tmp + ": writing the checkpoint failed (disk full?)");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw Error(path + ": cannot move the checkpoint into place (" + ec.message() + ")");
+}
+
+void SlamSystem::load_checkpoint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open checkpoint");
+  Reader r(in, path);
+  char magic[8];
+  in.read(magic, sizeof magic);
+  if (!in || std::memcmp(magic, kMagic, sizeof magic) != 0)
+    throw Error(path + ": not a hierslam checkpoint (or of another version)");
+  Impl& s = *impl_;
+  const std::string config_json = r.str();
+  if (config_json != slam_config_to_json(s.config))
+    throw Error(path + ": the checkpoint was written with another config; resume with the "
+                "config.json saved in the run folder");
+  const Intrinsics K = r.pod<Intrinsics>();
+  if (K.width != s.intrinsics.width || K.height != s.intrinsics.height || K.fx != s.intrinsics.fx ||
+      K.fy != s.intrinsics.fy || K.cx != s.intrinsics.cx || K.cy != s.intrinsics.cy)
+    throw Error(path + ": the checkpoint's intrinsics differ from the dataset's");
+  const uint64_t num_frames = r.pod<uint64_t>();
+  const double scene_radius = r.pod<double>();
+  const double last_loss = r.pod<double>();
+  const uint64_t frames = r.pod<uint64_t>();
+  if (frames > (uint64_t(1) << 32)) r.fail("frame count");
+  std::vector<Mat4> trajectory(frames);
+  for (auto& m : trajectory) m = r.mat();
+  const int32_t D = r.pod<int32_t>();
+  if (D != s.map.semantic_dims())
+    throw Error(path + ": the checkpoint's map has " + std::to_string(D) +
+                " semantic channels, this run " + std::to_string(s.map.semantic_dims()));
+  auto means = r.vec<float>(), log_radii = r.vec<float>(), colors = r.vec<float>(),
+       opacity = r.vec<float>(), semantics = r.vec<float>();
+  const size_t n = log_radii.size();
+  if (means.size() != 3 * n || colors.size() != 3 * n || opacity.size() != n ||
+      semantics.size() != size_t(D) * n)
+    r.fail("map buffers of different lengths");
+  const uint64_t kf_count = r.pod<uint64_t>();
+  if (kf_count > (uint64_t(1) << 24)) r.fail("keyframe count");
+  std::vector<slam::Keyframe> keyframes(kf_count);
+  for (auto& k : keyframes) {
+    k.index = r.pod<int32_t>();
+    k.world_to_camera = r.mat();
+    k.intrinsics = r.pod<Intrinsics>();
+    k.color = r.vec<uint8_t>();
+    k.depth = r.vec<float>();
+    const size_t px = size_t(k.intrinsics.width) * k.intrinsics.height;
+    if (k.color.size() != 3 * px || k.depth.size() != px) r.fail("keyframe image sizes");
+  }
+  char end[8];
+  in.read(end, sizeof end);
+  if (!in || std::memcmp(end, kMagic, sizeof end) != 0) r.fail("no end marker: the file is cut short");
+
+  s.num_frames = num_frames;
+  s.scene_radius = scene_radius;
+  s.last_loss_per_pixel = last_loss;
+  s.trajectory = std::move(trajectory);
+  s.map = GaussianMap(D);
+  s.map.resize(n);
+  std::copy(means.begin(), means.end(), s.map.means());
+  std::copy(log_radii.begin(), log_radii.end(), s.map.log_radii());
+  std::copy(colors.begin(), colors.end(), s.map.colors());
+  std::copy(opacity.begin(), opacity.end(), s.map.opacity_logits());
+  std::copy(semantics.begin(), semantics.end(), s.map.semantics());
+  s.keyframes = std::move(keyframes);
+}
+
+}  // namespace hierslam

@@ -1,0 +1,33 @@
+#pragma once
+// Keyframes kept for mapping, compact: 8-bit colour and float depth (7 bytes a pixel), and the
+// pose estimated when they were added.
+#include <cstdint>
+#include <vector>
+
+#include <hierslam/dataset.h>
+
+namespace hierslam::slam {
+
+struct Keyframe {
+  int index = 0;
+  Mat4 world_to_camera = Mat4::Identity();
+  Intrinsics intrinsics;
+  std::vector<uint8_t> color;  // W x H x 3
+  std::vector<float> depth;    // W x H
+
+  static Keyframe from_frame(const Frame& frame, const Mat4& world_to_camera);
+  /// The colour and depth as images (colour / 255).
+  ImageF color_image() const;
+  ImageF depth_image() const;
+  size_t bytes() const { return color.size() + depth.size() * sizeof(float); }
+};
+
+/// Keyframes whose view overlaps the current frame: `samples` valid pixels of the frame are
+/// back-projected (with its estimated pose) and projected into each keyframe; a keyframe
+/// overlaps when any lands inside it, `border` px clear of its edges. Returns indices into
+/// `keyframes`, most overlapping first.
+std::vector<size_t> overlapping_keyframes(const std::vector<Keyframe>& keyframes,
+                                          const Frame& frame, const Mat4& world_to_camera,
+                                          int samples, int border, uint64_t seed);
+
+}  // namespace hierslam::slam

@@ -1,0 +1,45 @@
+#pragma once
+// Mapping: densify the map where a frame shows what it does not explain, then optimise the
+// map over a window of frames with fixed poses.
+#include <vector>
+
+#include <hierslam/rasterizer.h>
+#include <hierslam/slam.h>
+
+#include "slam/mapping/keyframes.h"
+
+namespace hierslam::slam {
+
+/// Adds a Gaussian per valid-depth pixel of `frame` (seen from `world_to_camera`) where the
+/// render's silhouette is below the threshold, or where the render lies behind the observed
+/// depth by more than densify_depth_factor x the median depth error. Returns the number added.
+size_t densify(GaussianMap& map, const Frame& frame, const Mat4& world_to_camera,
+               Rasterizer& rasterizer, const MappingConfig& config, uint64_t seed);
+
+/// One view of the mapping window.
+struct WindowView {
+  ImageF color, depth;
+  Camera camera;
+};
+
+struct MappingStats {
+  int iterations = 0;
+  size_t pruned = 0;
+  double final_loss = 0;
+  double seconds = 0;
+};
+
+/// Runs config.iterations of Adam (re-created here, per-parameter learning rates) on the map,
+/// each iteration on one view of `window` drawn at random, with the loss
+///   depth_weight * mean depth L1 (valid depth) + color_weight * ((1 - s) L1 + s (1 - SSIM)),
+/// pruning at the iterations listed in config.prune_iterations.
+MappingStats optimize_map(GaussianMap& map, const std::vector<WindowView>& window,
+                          Rasterizer& rasterizer, const MappingConfig& config,
+                          double scene_radius, uint64_t seed, int frame_index);
+
+/// Flags the Gaussians with opacity below config.prune_opacity or radius above
+/// config.prune_radius_factor x scene_radius.
+std::vector<unsigned char> prune_flags(const GaussianMap& map, const MappingConfig& config,
+                                       double scene_radius);
+
+}  // namespace hierslam::slam

@@ -1,0 +1,270 @@
+// A whole run: the frame loop with checkpoints, then evaluation and the output files.
+#include <hierslam/error.h>
+#include <hierslam/evaluation.h>
+#include <hierslam/map_io.h>
+#include <hierslam/run.h>
+#include <hierslam/visualization.h>
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+namespace hierslam {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+double peak_rss_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+std::unique_ptr<Rasterizer> make_rasterizer(const std::string& backend) {
+  if (backend == "cpu" || backend == "auto") return make_cpu_rasterizer();
+  throw Error("backend '" + backend + "' is not available in this build (available: cpu)");
+}
+
+// Per-frame figures that the metrics sum up; saved with the checkpoint so a resumed run
+// reports the whole run's timings.
+struct Totals {
+  double tracking_seconds = 0, mapping_seconds = 0;
+  double tracking_iterations = 0, mapping_iterations = 0, tracking_renders = 0;
+  double tracked_frames = 0, failures = 0, wall_seconds = 0;
+};
+
+nlohmann::json totals_json(const Totals& t) {
+  return {{"tracking_seconds", t.tracking_seconds}, {"mapping_seconds", t.mapping_seconds},
+          {"tracking_iterations", t.tracking_iterations}, {"mapping_iterations", t.mapping_iterations},
+          {"tracking_renders", t.tracking_renders}, {"tracked_frames", t.tracked_frames},
+          {"failures", t.failures}, {"wall_seconds", t.wall_seconds}};
+}
+
+Totals totals_from(const nlohmann::json& j) {
+  Totals t;
+  t.tracking_seconds = j.value("tracking_seconds", 0.0);
+  t.mapping_seconds = j.value("mapping_seconds", 0.0);
+  t.tracking_iterations = j.value("tracking_iterations", 0.0);
+  t.mapping_iterations = j.value("mapping_iterations", 0.0);
+  t.tracking_renders = j.value("tracking_renders", 0.0);
+  t.tracked_frames = j.value("tracked_frames", 0.0);
+  t.failures = j.value("failures", 0.0);
+  t.wall_seconds = j.value("wall_seconds", 0.0);
+  return t;
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw Error(path.string() + ": cannot write");
+    out << text;
+    if (!out) throw Error(path.string() + ": writing failed");
+  }
+  fs::rename(tmp, path);
+}
+
+std::vector<StampedPose> stamped(const std::vector<Mat4>& world_to_camera, const Dataset& dataset) {
+  std::vector<StampedPose> out;
+  for (size_t i = 0; i < world_to_camera.size(); ++i)
+    out.push_back({dataset.timestamp(i), se3_inverse(world_to_camera[i])});
+  return out;
+}
+
+}  // namespace
+
+RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunOptions& options) {
+  const auto say = [&](const std::string& m) {
+    if (options.on_message) options.on_message(m);
+  };
+  const fs::path out(options.out_dir);
+  fs::create_directories(out / "checkpoints");
+  fs::create_directories(out / "renders");
+  const fs::path checkpoint = out / "checkpoints" / "latest.bin";
+  const fs::path totals_file = out / "checkpoints" / "latest.json";
+  const size_t N = dataset.size();
+  if (N == 0) throw Error(dataset.path() + ": the sequence has no frames");
+
+  SlamSystem slam(config, dataset.intrinsics(), make_rasterizer(options.backend), N,
+                  options.semantic_dims);
+  Totals totals;
+  if (options.resume) {
+    if (!fs::exists(checkpoint))
+      throw Error(checkpoint.string() + ": no checkpoint to resume from");
+    slam.load_checkpoint(checkpoint.string());
+    std::ifstream tj(totals_file);
+    if (tj) totals = totals_from(nlohmann::json::parse(tj, nullptr, false));
+    say("resumed at frame " + std::to_string(slam.frames_processed()) + " from " + checkpoint.string());
+  } else {
+    write_text(out / "config.json", slam_config_to_json(config) + "\n");
+  }
+
+  const auto write_checkpoint = [&] {
+    slam.save_checkpoint(checkpoint.string());
+    write_text(totals_file, totals_json(totals).dump(2));
+    write_tum_trajectory((out / "traj_est.txt").string(), stamped(slam.trajectory(), dataset));
+  };
+
+  RunMetrics metrics;
+  for (size_t i = slam.frames_processed(); i < N; ++i) {
+    if (options.should_stop && options.should_stop()) {
+      write_checkpoint();
+      say("stopped at frame " + std::to_string(i) + ": checkpoint written, resume with --resume " +
+          out.string());
+      metrics.stopped = true;
+      metrics.frames_done = i;
+      return metrics;
+    }
+    const auto t0 = Clock::now();
+    const Frame frame = dataset.load(i);
+    const FrameReport report = slam.process(frame);
+    totals.wall_seconds += seconds_since(t0);
+    if (report.tracked) {
+      totals.tracking_seconds += report.tracking.seconds;
+      totals.tracking_iterations += report.tracking.iterations;
+      totals.tracking_renders += report.tracking.renders;
+      totals.tracked_frames += 1;
+      if (report.tracking.failed) {
+        totals.failures += 1;
+        say("frame " + std::to_string(i) + ": tracking failed: " + report.tracking.failure);
+      }
+    }
+    totals.mapping_seconds += report.mapping_seconds;
+    totals.mapping_iterations += report.mapping_iterations;
+    if (options.on_frame) options.on_frame(report, i + 1, N);
+    if (config.checkpoint_every > 0 && (i + 1) % size_t(config.checkpoint_every) == 0 && i + 1 < N)
+      write_checkpoint();
+  }
+  metrics.frames_done = N;
+  write_checkpoint();
+
+  // ---- evaluation on the reference schedule, from the final map at the estimated poses ----
+  say("evaluating");
+  const GaussianMap& map = slam.map();
+  const auto& est = slam.trajectory();
+  std::vector<Mat4> est_c2w, gt_c2w;
+  std::vector<bool> gt_valid;
+  std::vector<StampedPose> gt_stamped;
+  float max_depth = 0.f;
+  std::vector<double> psnrs, ssims, msssims, depth_l1s, render_ms;
+  RasterSettings plain;
+  plain.render_semantics = false;
+  for (size_t i = 0; i < N; ++i) {
+    // Ground truth of every frame; images only for the evaluated ones.
+    const std::optional<Mat4> gt = dataset.ground_truth(i);
+    est_c2w.push_back(se3_inverse(est[i]));
+    gt_valid.push_back(bool(gt));
+    gt_c2w.push_back(gt.value_or(Mat4::Identity()));
+    if (gt) gt_stamped.push_back({dataset.timestamp(i), *gt});
+    if (!is_eval_frame(i, size_t(config.eval_every))) continue;
+    const Frame f = dataset.load(i);
+    for (float d : f.depth.data) max_depth = std::max(max_depth, d);
+    const Camera cam{f.intrinsics, est[i]};
+    const auto t0 = Clock::now();
+    const RenderResult r = slam.rasterizer().forward(map, cam, plain);
+    render_ms.push_back(seconds_since(t0) * 1000);
+    ImageF rendered = r.color, observed = f.color;
+    zero_invalid_depth(rendered, f.depth);
+    zero_invalid_depth(observed, f.depth);
+    psnrs.push_back(std::min(100.0, psnr(rendered, observed)));  // identical images: 100 dB
+    ssims.push_back(ssim(rendered, observed));
+    msssims.push_back(ms_ssim(rendered, observed));
+    depth_l1s.push_back(depth_l1(r.depth, f.depth));
+    char name[64];
+    std::snprintf(name, sizeof name, "frame%06zu.png", i);
+    save_panel_png((out / "renders" / name).string(),
+                   {f.color, r.color, colorize_depth(f.depth, max_depth), colorize_depth(r.depth, max_depth)},
+                   {"input " + std::to_string(i), "render", "input depth", "render depth"});
+  }
+  double render_fps_semantic = 0;
+  if (map.semantic_dims() > 0) {
+    RasterSettings sem;
+    sem.render_semantics = true;
+    std::vector<double> ms;
+    for (size_t k = 0; k < std::min<size_t>(5, N); ++k) {
+      const auto t0 = Clock::now();
+      slam.rasterizer().forward(map, Camera{dataset.intrinsics(), est[k]}, sem);
+      ms.push_back(seconds_since(t0) * 1000);
+    }
+    render_fps_semantic = 1000.0 / median(ms);
+  }
+
+  const auto mean = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return v.empty() ? 0.0 : s / double(v.size());
+  };
+  auto& m = metrics.values;
+  m["frames"] = double(N);
+  const bool any_gt = std::count(gt_valid.begin(), gt_valid.end(), true) > 0;
+  if (any_gt) {
+    const AteResult ate = compute_ate(est_c2w, gt_c2w, gt_valid);
+    m["ate_rmse_cm"] = ate.rmse * 100;
+    m["ate_mean_cm"] = ate.mean * 100;
+    m["ate_max_cm"] = ate.max * 100;
+    write_tum_trajectory((out / "traj_gt.txt").string(), gt_stamped);
+  }
+  m["psnr_db"] = mean(psnrs);
+  m["ssim"] = mean(ssims);
+  m["ms_ssim"] = mean(msssims);
+  m["depth_l1_cm"] = mean(depth_l1s) * 100;
+  m["eval_frames"] = double(psnrs.size());
+  m["num_gaussians"] = double(map.size());
+  m["map_bytes"] = double(map.parameter_bytes());
+  save_map_ply((out / "map.ply").string(), map);
+  m["ply_bytes"] = double(fs::file_size(out / "map.ply"));
+  m["keyframes"] = double(slam.keyframe_count());
+  m["keyframe_bytes"] = double(slam.keyframe_bytes());
+  m["tracking_ms_per_iter"] =
+      totals.tracking_iterations ? 1000 * totals.tracking_seconds / totals.tracking_iterations : 0;
+  m["tracking_renders_per_frame"] =
+      totals.tracked_frames ? totals.tracking_renders / totals.tracked_frames : 0;
+  m["mapping_ms_per_iter"] =
+      totals.mapping_iterations ? 1000 * totals.mapping_seconds / totals.mapping_iterations : 0;
+  m["seconds_per_frame"] = totals.wall_seconds / double(N);
+  m["tracking_failures"] = totals.failures;
+  m["render_fps"] = render_ms.empty() ? 0 : 1000.0 / median(render_ms);
+  if (map.semantic_dims() > 0) m["render_fps_semantic"] = render_fps_semantic;
+  m["peak_rss_mb"] = peak_rss_mb();
+
+  // Trajectory plot (top view).
+  std::vector<Eigen::Vector3d> est_xyz, gt_xyz;
+  for (size_t i = 0; i < N; ++i) {
+    est_xyz.push_back(est_c2w[i].topRightCorner<3, 1>());
+    if (gt_valid[i]) gt_xyz.push_back(gt_c2w[i].topRightCorner<3, 1>());
+  }
+  char title[128];
+  if (any_gt)
+    std::snprintf(title, sizeof title, "%zu frames, ATE RMSE %.2f cm", N, m["ate_rmse_cm"]);
+  else
+    std::snprintf(title, sizeof title, "%zu frames (no ground truth)", N);
+  save_trajectory_plot((out / "trajectory.png").string(), est_xyz, gt_xyz, title);
+
+  nlohmann::json j;
+  for (const auto& [k, v] : m) j[k] = v;
+  j["semantic_mode"] = "none";
+  j["backend"] = options.backend;
+  j["tracking_optimizer"] = config.tracking.optimizer;
+  metrics.json = j.dump(2);
+  write_text(out / "metrics.json", metrics.json + "\n");
+  return metrics;
+}
+
+}  // namespace hierslam

@@ -1,0 +1,149 @@
+// The SLAM loop (slam.h): frame 0 seeds the map at its ground-truth pose; every later frame is
+// tracked from a constant-velocity guess; a mapping step (densify, then optimise over a window
+// of overlapping keyframes) runs at frame 0 and every t with (t + 1) % map_every == 0;
+// keyframes are added after mapping.
+#include <hierslam/error.h>
+#include <hierslam/map_init.h>
+#include <hierslam/slam.h>
+
+#include <algorithm>
+#include <string>
+
+#include "slam/mapping/keyframes.h"
+#include "slam/mapping/mapper.h"
+#include "slam/random.h"
+#include "slam/system_state.h"
+
+namespace hierslam {
+
+using slam::Keyframe;
+using slam::Random;
+
+SlamSystem::SlamSystem(const SlamConfig& config, const Intrinsics& intrinsics,
+                       std::unique_ptr<Rasterizer> rasterizer, size_t num_frames,
+                       int semantic_dims)
+    : impl_(std::make_unique<Impl>()) {
+  if (!rasterizer) throw Error("SlamSystem: no rasterizer");
+  if (!intrinsics.valid()) throw Error("SlamSystem: invalid intrinsics");
+  impl_->config = config;
+  impl_->intrinsics = intrinsics;
+  impl_->rasterizer = std::move(rasterizer);
+  impl_->optimizer = make_pose_optimizer(config.tracking.optimizer);
+  impl_->num_frames = num_frames;
+  impl_->map = GaussianMap(semantic_dims);
+}
+
+SlamSystem::~SlamSystem() = default;
+
+const GaussianMap& SlamSystem::map() const { return impl_->map; }
+const std::vector<Mat4>& SlamSystem::trajectory() const { return impl_->trajectory; }
+const SlamConfig& SlamSystem::config() const { return impl_->config; }
+Rasterizer& SlamSystem::rasterizer() { return *impl_->rasterizer; }
+size_t SlamSystem::frames_processed() const { return impl_->trajectory.size(); }
+size_t SlamSystem::keyframe_count() const { return impl_->keyframes.size(); }
+size_t SlamSystem::keyframe_bytes() const {
+  size_t b = 0;
+  for (const Keyframe& k : impl_->keyframes) b += k.bytes();
+  return b;
+}
+
+FrameReport SlamSystem::process(const Frame& frame) {
+  Impl& s = *impl_;
+  const SlamConfig& cfg = s.config;
+  const int t = int(s.trajectory.size());
+  if (frame.index != t)
+    throw Error("SlamSystem::process: expected frame " + std::to_string(t) + ", got frame " +
+                std::to_string(frame.index) + " (frames must come in order)");
+  if (frame.intrinsics.width != s.intrinsics.width || frame.intrinsics.height != s.intrinsics.height)
+    throw Error("SlamSystem::process: frame " + std::to_string(t) + " is " +
+                std::to_string(frame.intrinsics.width) + "x" + std::to_string(frame.intrinsics.height) +
+                ", the system was made for " + std::to_string(s.intrinsics.width) + "x" +
+                std::to_string(s.intrinsics.height));
+
+  FrameReport report;
+  report.index = t;
+  Mat4 pose;
+  if (t == 0) {
+    // Anchor frame 0 at its ground truth (as the reference), so the estimate lives in the
+    // ground-truth frame; identity when there is none.
+    pose = frame.gt_camera_to_world ? se3_inverse(*frame.gt_camera_to_world) : Mat4::Identity();
+    const uint64_t seed = Random(cfg.seed, 0, Random::kEmbeddings).seed();
+    add_gaussians_from_depth(s.map, frame.color, frame.depth, frame.intrinsics, se3_inverse(pose),
+                             nullptr, seed);
+    if (s.map.empty()) throw Error("frame 0 has no valid depth: nothing to start the map from");
+    float max_depth = 0.f;
+    for (float d : frame.depth.data) max_depth = std::max(max_depth, d);
+    s.scene_radius = max_depth / 3.0;
+  } else {
+    const Mat4 guess = t >= 2 ? predict_constant_velocity(s.trajectory[t - 2], s.trajectory[t - 1])
+                              : s.trajectory[t - 1];
+    report.tracking = s.optimizer->track(s.map, frame, guess, *s.rasterizer, cfg.tracking);
+    report.tracked = true;
+    pose = report.tracking.world_to_camera;
+    const double per_pixel = report.tracking.masked_pixels
+                                 ? report.tracking.final_loss / double(report.tracking.masked_pixels)
+                                 : 0.0;
+    if (s.last_loss_per_pixel > 0 && per_pixel > cfg.tracking.loss_jump * s.last_loss_per_pixel) {
+      report.loss_jump = true;
+      if (!report.tracking.failed) {
+        report.tracking.failed = true;
+        report.tracking.failure = "tracking loss per pixel jumped " +
+                                  std::to_string(per_pixel / s.last_loss_per_pixel).substr(0, 5) +
+                                  "x over the previous frame's";
+      }
+    }
+    if (per_pixel > 0) s.last_loss_per_pixel = per_pixel;
+  }
+  s.trajectory.push_back(pose);
+
+  const MappingConfig& mc = cfg.mapping;
+  if (t == 0 || (t + 1) % mc.map_every == 0) {
+    if (t > 0) {
+      const uint64_t seed = Random(cfg.seed, uint64_t(t), Random::kEmbeddings).seed();
+      report.gaussians_added = slam::densify(s.map, frame, pose, *s.rasterizer, mc, seed);
+    }
+    // The window: up to window - 2 overlapping keyframes at random, the last keyframe, and
+    // the current frame.
+    std::vector<slam::WindowView> window;
+    std::vector<size_t> candidates;
+    if (!s.keyframes.empty()) {
+      std::vector<Keyframe> older(s.keyframes.begin(), s.keyframes.end() - 1);
+      candidates = slam::overlapping_keyframes(older, frame, pose, mc.overlap_pixels,
+                                               mc.overlap_border, cfg.seed);
+      Random choose(cfg.seed, uint64_t(t), Random::kWindowChoice);
+      for (size_t i = 0; i + 1 < candidates.size(); ++i)  // Fisher-Yates: a random subset
+        std::swap(candidates[i], candidates[i + choose.below(candidates.size() - i)]);
+      candidates.resize(std::min(candidates.size(), size_t(std::max(0, mc.window - 2))));
+      candidates.push_back(s.keyframes.size() - 1);
+    }
+    for (size_t k : candidates) {
+      const Keyframe& kf = s.keyframes[k];
+      window.push_back({kf.color_image(), kf.depth_image(), Camera{kf.intrinsics, kf.world_to_camera}});
+    }
+    window.push_back({frame.color, frame.depth, Camera{frame.intrinsics, pose}});
+    MappingConfig step = mc;
+    if (t == 0) step.iterations = mc.first_frame_iterations;
+    const slam::MappingStats ms =
+        slam::optimize_map(s.map, window, *s.rasterizer, step, s.scene_radius, cfg.seed, t);
+    report.mapped = true;
+    report.mapping_iterations = ms.iterations;
+    report.gaussians_pruned = ms.pruned;
+    report.mapping_seconds = ms.seconds;
+    report.mapping_final_loss = ms.final_loss;
+  }
+
+  bool has_depth = false;
+  for (float d : frame.depth.data)
+    if (d > 0.f) {
+      has_depth = true;
+      break;
+    }
+  const bool second_to_last = s.num_frames >= 2 && size_t(t) == s.num_frames - 2;
+  if (has_depth && (t == 0 || (t + 1) % mc.keyframe_every == 0 || second_to_last)) {
+    s.keyframes.push_back(Keyframe::from_frame(frame, pose));
+    report.keyframe = true;
+  }
+  return report;
+}
+
+}  // namespace hierslam

@@ -1,0 +1,25 @@
+#pragma once
+// The state of a SlamSystem (shared by system.cpp and checkpoint.cpp).
+#include <memory>
+#include <vector>
+
+#include <hierslam/slam.h>
+
+#include "slam/mapping/keyframes.h"
+
+namespace hierslam {
+
+struct SlamSystem::Impl {
+  SlamConfig config;
+  Intrinsics intrinsics;
+  std::unique_ptr<Rasterizer> rasterizer;
+  std::unique_ptr<PoseOptimizer> optimizer;
+  size_t num_frames = 0;
+  GaussianMap map;
+  std::vector<Mat4> trajectory;           // world-to-camera per frame
+  std::vector<slam::Keyframe> keyframes;
+  double scene_radius = 0;                // max depth of frame 0 / 3
+  double last_loss_per_pixel = 0;         // for the loss-jump test
+};
+
+}  // namespace hierslam

@@ -1,0 +1,83 @@
+// Adam on the pose twist, as the reference tracks (it runs Adam on a quaternion and a
+// translation; here the step is a left-perturbation twist, so the learning rates are per
+// metre and per radian). Each iteration renders at the current pose, takes dL/dxi from the
+// rasterizer's backward pass, and applies T <- exp(-step) T; the lowest-loss pose is kept.
+#include <chrono>
+#include <limits>
+#include <cmath>
+
+#include <hierslam/tracking.h>
+
+#include "slam/tracking/optimizers.h"
+#include "slam/tracking/tracking_checks.h"
+
+namespace hierslam::tracking {
+namespace {
+
+class AdamTracker final : public PoseOptimizer {
+ public:
+  std::string name() const override { return "adam"; }
+
+  TrackingResult track(const GaussianMap& map, const Frame& frame, const Mat4& initial,
+                       Rasterizer& rasterizer, const TrackingConfig& config) override {
+    const auto t0 = std::chrono::steady_clock::now();
+    RasterSettings settings;
+    settings.render_semantics = false;  // tracking renders no semantic channels
+    Camera camera{frame.intrinsics, initial};
+
+    TrackingResult result;
+    result.world_to_camera = initial;
+    double best = std::numeric_limits<double>::infinity();
+    Vec6 m = Vec6::Zero(), v = Vec6::Zero();
+    const double b1 = 0.9, b2 = 0.999, eps = 1e-8;
+    Vec6 lr;
+    lr << config.lr_translation, config.lr_translation, config.lr_translation,
+        config.lr_rotation, config.lr_rotation, config.lr_rotation;
+
+    for (int it = 0; it <= config.iterations; ++it) {
+      const RenderResult render = rasterizer.forward(map, camera, settings);
+      ++result.renders;
+      RenderGradInput grad;
+      const bool last = it == config.iterations;
+      const TrackingLoss loss = tracking_loss(render, frame, config, last ? nullptr : &grad);
+      if (it == 0) result.initial_loss = loss.value;
+      // Keep the lowest loss among poses whose mask is not empty.
+      if (loss.masked_pixels > 0 && loss.value < best) {
+        best = loss.value;
+        result.world_to_camera = camera.world_to_camera;
+        result.final_loss = loss.value;
+        result.masked_pixels = loss.masked_pixels;
+        result.valid_pixels = loss.valid_pixels;
+      }
+      if (it == 0 && loss.masked_pixels == 0) {
+        result.valid_pixels = loss.valid_pixels;
+        break;  // nothing to track against
+      }
+      if (last) break;
+      const MapGradients g = rasterizer.backward(map, camera, settings, render, grad);
+      ++result.iterations;
+      if (!g.pose.allFinite()) {  // never step into garbage: keep the best pose so far
+        result.failed = true;
+        result.failure = "the pose gradient is not finite at iteration " + std::to_string(it);
+        break;
+      }
+      // Adam with bias correction on the 6-vector dL/dxi.
+      m = b1 * m + (1 - b1) * g.pose;
+      v = b2 * v + (1 - b2) * g.pose.cwiseProduct(g.pose);
+      const double c1 = 1 - std::pow(b1, it + 1), c2 = 1 - std::pow(b2, it + 1);
+      Vec6 step;
+      for (int k = 0; k < 6; ++k) step[k] = lr[k] * (m[k] / c1) / (std::sqrt(v[k] / c2) + eps);
+      camera.world_to_camera = se3_orthonormalize(se3_left_update(-step, camera.world_to_camera));
+    }
+    if (!result.failed) check_tracking_result(result, config);
+    result.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return result;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<PoseOptimizer> make_adam_tracker() { return std::make_unique<AdamTracker>(); }
+
+}  // namespace hierslam::tracking

@@ -1,0 +1,133 @@
+// A short generated sequence end to end: ATE, outputs, resume bit for bit, bad configs.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <hierslam/error.h>
+#include <hierslam/map_io.h>
+#include <hierslam/run.h>
+#include <hierslam/synth.h>
+
+#include "test_support.h"
+
+using namespace hierslam;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A cheap config for tests: fewer iterations than the reference, same machinery.
+SlamConfig test_config() {
+  SlamConfig c;
+  c.tracking.iterations = 30;
+  c.mapping.iterations = 15;
+  c.mapping.first_frame_iterations = 100;
+  c.mapping.map_every = 2;
+  c.mapping.keyframe_every = 3;
+  c.mapping.window = 5;
+  c.checkpoint_every = 4;
+  return c;
+}
+
+const fs::path& sequence_root() {
+  static const fs::path root = [] {
+    const fs::path dir = hierslam::testing::scratch_dir("slam-run-seq");
+    SynthOptions o;
+    o.frames = 12, o.width = 176, o.height = 132, o.seed = 5;
+    write_synth_sequence(o, dir.string(), "room", false);
+    return dir;
+  }();
+  return root;
+}
+
+}  // namespace
+
+TEST(SlamRun, ShortSequenceEndToEndWithResume) {
+  const auto dataset = open_dataset("replica", sequence_root().string(), "room");
+  const SlamConfig config = test_config();
+
+  RunOptions full;
+  full.out_dir = hierslam::testing::scratch_dir("slam-run-full").string();
+  const RunMetrics m = run_slam(*dataset, config, full);
+  ASSERT_FALSE(m.stopped);
+  EXPECT_LT(m.values.at("ate_rmse_cm"), 1.0);
+  EXPECT_GT(m.values.at("psnr_db"), 20.0);
+  EXPECT_LT(m.values.at("depth_l1_cm"), 3.0);
+  EXPECT_EQ(m.values.at("frames"), 12.0);
+  for (const char* f : {"traj_est.txt", "traj_gt.txt", "metrics.json", "map.ply", "trajectory.png",
+                        "config.json", "renders/frame000000.png", "renders/frame000004.png",
+                        "checkpoints/latest.bin"})
+    EXPECT_TRUE(fs::exists(fs::path(full.out_dir) / f)) << f;
+  const GaussianMap loaded = load_map_ply((fs::path(full.out_dir) / "map.ply").string());
+  EXPECT_EQ(double(loaded.size()), m.values.at("num_gaussians"));
+
+  // Stop after 6 frames (a checkpoint was written at 4 and at the stop), then resume.
+  RunOptions part;
+  part.out_dir = hierslam::testing::scratch_dir("slam-run-resumed").string();
+  size_t seen = 0;
+  part.on_frame = [&](const FrameReport&, size_t done, size_t) { seen = done; };
+  part.should_stop = [&] { return seen >= 6; };
+  const RunMetrics stopped = run_slam(*dataset, config, part);
+  ASSERT_TRUE(stopped.stopped);
+  EXPECT_EQ(stopped.frames_done, 6u);
+  RunOptions resume;
+  resume.out_dir = part.out_dir;
+  resume.resume = true;
+  const RunMetrics resumed = run_slam(*dataset, config, resume);
+  ASSERT_FALSE(resumed.stopped);
+  EXPECT_EQ(read_file(fs::path(full.out_dir) / "traj_est.txt"),
+            read_file(fs::path(part.out_dir) / "traj_est.txt"))
+      << "a resumed run must give the same trajectory, bit for bit";
+  EXPECT_EQ(read_file(fs::path(full.out_dir) / "map.ply"), read_file(fs::path(part.out_dir) / "map.ply"));
+
+  // A checkpoint of another config is refused.
+  SlamConfig other = config;
+  other.mapping.iterations = 16;
+  EXPECT_THROW(run_slam(*dataset, other, resume), Error);
+}
+
+TEST(SlamConfigFile, UnknownKeysAndBadValuesNameTheKey) {
+  const fs::path dir = hierslam::testing::scratch_dir("slam-config");
+  const auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  const auto message = [](const std::string& path) {
+    try {
+      load_slam_config(path);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(write("a.json", R"({"tracking": {"iteratoins": 40}})")).find("tracking.iteratoins"), std::string::npos);
+  EXPECT_NE(message(write("b.json", R"({"trackin": {}})")).find("unknown section 'trackin'"), std::string::npos);
+  EXPECT_NE(message(write("c.json", R"({"mapping": {"iterations": "many"}})")).find("mapping.iterations"), std::string::npos);
+  EXPECT_NE(message(write("d.json", R"({"tracking": {"optimizer": "sgd"}})")).find("adam, ceres"), std::string::npos);
+  EXPECT_NE(message(write("e.json", R"({"tracking": )")).find("not valid JSON"), std::string::npos);
+  EXPECT_NE(message((dir / "missing.json").string()).find("cannot open"), std::string::npos);
+  const SlamConfig ok = load_slam_config(write("f.json", R"({"mapping": {"iterations": 7}, "run": {"seed": 3}})"));
+  EXPECT_EQ(ok.mapping.iterations, 7);
+  EXPECT_EQ(ok.seed, 3u);
+  EXPECT_EQ(ok.tracking.iterations, 40);  // default kept
+  // Every shipped config loads.
+  for (const auto& entry : fs::directory_iterator(fs::path(HIERSLAM_SOURCE_DIR) / "configs"))
+    EXPECT_NO_THROW(load_slam_config(entry.path().string())) << entry.path();
+}
+
+TEST(SlamRun, RejectsFramesOutOfOrderAndWrongSize) {
+  const auto dataset = open_dataset("replica", sequence_root().string(), "room");
+  SlamSystem slam(test_config(), dataset->intrinsics(), make_cpu_rasterizer(), dataset->size());
+  EXPECT_THROW(slam.process(dataset->load(1)), Error);
+  Frame f = dataset->load(0);
+  f.intrinsics = f.intrinsics.scaled(0.5);
+  EXPECT_THROW(slam.process(f), Error);
+}
