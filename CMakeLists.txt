@@ -18,6 +18,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED)
+find_package(Ceres REQUIRED)
 
 add_subdirectory(src)
 add_subdirectory(apps)

@@ -8,7 +8,7 @@ BUILD_DIR="${HIERSLAM_BUILD_DIR:-$HIERSLAM_ROOT/build}"
 # Debian 12 packages the build, the tests and the demo need.
 HIERSLAM_PACKAGES=(
   build-essential cmake ninja-build pkg-config
-  libeigen3-dev libopencv-dev nlohmann-json3-dev libgtest-dev libgmock-dev
+  libeigen3-dev libopencv-dev nlohmann-json3-dev libgtest-dev libgmock-dev libceres-dev
   python3 python3-pytest wordnet-base
 )
 

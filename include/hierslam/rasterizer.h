@@ -68,6 +68,23 @@ struct MapGradients {
   double project_ms = 0;  ///< per-Gaussian reduction and projection backward
 };
 
+/// Per-pixel derivatives of the rendered colour, depth and silhouette with respect to the pose
+/// twist xi (translation first) of the left update T_cw <- exp(xi^) T_cw at xi = 0, from one
+/// forward-mode pass of the blend after a forward pass: the analytic per-pixel Jacobians of the
+/// second-order tracker. Sum over pixels of g . J equals the backward pass's `pose` gradient
+/// for output gradients g.
+struct PoseJacobian {
+  static constexpr int kChannels = 5;  ///< r, g, b, depth, silhouette
+  static constexpr int kWidth = 30;    ///< kChannels x 6 twist components
+  /// W x H x 30, channel-major per pixel: value [6 * c + k] is d(channel c)/dxi_k. Pixels the
+  /// stride skips are 0.
+  ImageF image;
+  int stride = 1;  ///< the pixels computed are those with x % stride == 0 and y % stride == 0
+  double ms = 0;   ///< wall time of the pass, milliseconds
+  /// The 30 derivatives of pixel (x, y).
+  const float* at(int x, int y) const { return &image.at(x, y, 0); }
+};
+
 class Rasterizer {
  public:
   virtual ~Rasterizer() = default;
@@ -78,6 +95,11 @@ class Rasterizer {
   virtual MapGradients backward(const GaussianMap& map, const Camera& camera,
                                 const RasterSettings& settings, const RenderResult& forward,
                                 const RenderGradInput& grad) = 0;
+  /// The per-pixel pose Jacobian of the render `forward` (the result of forward() on the same
+  /// map, camera and settings), computed on the pixels of a `stride` grid (1 = every pixel).
+  virtual PoseJacobian pose_jacobian(const GaussianMap& map, const Camera& camera,
+                                     const RasterSettings& settings, const RenderResult& forward,
+                                     int stride = 1) = 0;
 };
 
 /// The OpenMP CPU backend, the reference every other backend is tested against.

@@ -25,7 +25,7 @@ struct TrackingConfig {
   double lr_translation = 2e-3;
   double lr_rotation = 1e-3;
   /// Ceres: scale of the robust loss standing in for L1 (Huber-like), in loss units.
-  double robust_scale = 0.02;
+  double robust_scale = 0.002;
   /// Coarse-to-fine: number of extra half-resolution levels tracked first (0 = none).
   int pyramid_levels = 0;
   /// Ceres: residuals (and Jacobians) on the pixels of this grid only (x and y multiples of

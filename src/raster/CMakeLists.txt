@@ -7,6 +7,7 @@ hierslam_add_layer(raster
   cpu/blend_dispatch.cpp
   cpu/blend_rows_sse2.cpp
   cpu/project_backward.cpp
+  cpu/pose_jacobian.cpp
   cpu/pipeline.cpp
   cpu/cpu_rasterizer.cpp)
 target_link_libraries(hierslam_raster PUBLIC hierslam_core PRIVATE OpenMP::OpenMP_CXX)

@@ -6,9 +6,13 @@ hierslam_add_layer(slam
   tracking/tracking_loss.cpp
   tracking/tracker_adam.cpp
   tracking/tracker_factory.cpp
+  tracking/tracker_ceres.cpp
+  tracking/se3_manifold.cpp
+  tracking/frame_pyramid.cpp
   mapping/keyframes.cpp
   mapping/densify.cpp
   mapping/optimize_map.cpp
   run.cpp)
 target_link_libraries(hierslam_slam PUBLIC hierslam_core hierslam_raster hierslam_io
   PRIVATE hierslam_losses hierslam_eval hierslam_optim OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
+target_link_libraries(hierslam_slam PRIVATE Ceres::ceres)

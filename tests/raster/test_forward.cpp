@@ -89,7 +89,8 @@ INSTANTIATE_TEST_SUITE_P(
     RandomScenes, CpuForwardVsBruteForce,
     ::testing::Values(ForwardCase{1, 300, 67, 45, 0}, ForwardCase{2, 500, 64, 48, 3},
                       ForwardCase{3, 800, 50, 37, 0}, ForwardCase{4, 200, 16, 16, 2},
-                      ForwardCase{5, 1500, 97, 61, 1}, ForwardCase{6, 2000, 33, 129, 0}));
+                      ForwardCase{5, 1500, 97, 61, 1}, ForwardCase{6, 2000, 33, 129, 0},
+                      ForwardCase{8, 700, 48, 40, 26}, ForwardCase{9, 500, 40, 33, 70}));
 
 TEST(CpuForward, BitwiseIdenticalRunToRunAndAcrossThreads) {
   const FloatScene fs(make_random_scene(11, 3000, 160, 120, 4));

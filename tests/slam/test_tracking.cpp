@@ -71,7 +71,8 @@ TEST_P(TrackingRecovers, KnownPerturbation) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Optimizers, TrackingRecovers, ::testing::Values(std::string("adam")));
+INSTANTIATE_TEST_SUITE_P(Optimizers, TrackingRecovers,
+                         ::testing::Values(std::string("adam"), std::string("ceres")));
 
 TEST(Tracking, ConstantVelocity) {
   const Mat4 a = se3_exp((Vec6() << 0, 0, 0, 0, 0, 0).finished());

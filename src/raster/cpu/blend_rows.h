@@ -13,6 +13,10 @@
 #include <cstring>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
 #include "raster/cpu/pipeline.h"
 
 namespace hierslam::cpu::HS_SIMD_NAMESPACE {
@@ -40,9 +44,27 @@ inline bool all(vi mask) {
 }
 /// Bit i set where lane i of the mask is set.
 inline uint32_t lane_bits(vi mask) {
+#if defined(__AVX512DQ__)
+  return uint32_t(_mm512_movepi32_mask(reinterpret_cast<__m512i>(mask)));
+#elif defined(__AVX2__)
+  typedef int32_t vi8 __attribute__((vector_size(32)));
+  const vi8 lo = __builtin_shufflevector(mask, mask, 0, 1, 2, 3, 4, 5, 6, 7);
+  const vi8 hi = __builtin_shufflevector(mask, mask, 8, 9, 10, 11, 12, 13, 14, 15);
+  return uint32_t(_mm256_movemask_ps(reinterpret_cast<__m256>(lo))) |
+         uint32_t(_mm256_movemask_ps(reinterpret_cast<__m256>(hi))) << 8;
+#elif defined(__SSE2__)
+  typedef int32_t vi4 __attribute__((vector_size(16)));
+  uint32_t bits = 0;
+  bits |= uint32_t(_mm_movemask_ps(reinterpret_cast<__m128>(vi4(__builtin_shufflevector(mask, mask, 0, 1, 2, 3)))));
+  bits |= uint32_t(_mm_movemask_ps(reinterpret_cast<__m128>(vi4(__builtin_shufflevector(mask, mask, 4, 5, 6, 7))))) << 4;
+  bits |= uint32_t(_mm_movemask_ps(reinterpret_cast<__m128>(vi4(__builtin_shufflevector(mask, mask, 8, 9, 10, 11))))) << 8;
+  bits |= uint32_t(_mm_movemask_ps(reinterpret_cast<__m128>(vi4(__builtin_shufflevector(mask, mask, 12, 13, 14, 15))))) << 12;
+  return bits;
+#else
   uint32_t bits = 0;
   for (int i = 0; i < 16; ++i) bits |= uint32_t(mask[i] & 1) << i;
   return bits;
+#endif
 }
 /// Semantic channels are blended per (Gaussian, pixel) pair with the lanes running over the
 /// channels, in blocks of 16 (D rounded up): far fewer operations than one row vector per
@@ -91,19 +113,47 @@ struct RowFootprint {
   vi clamped;  // alpha hit the 0.99 clamp
 };
 
-inline RowFootprint footprint(const vf& px, float py, float u, float v, float A, float B,
-                              float C, float opacity) {
+/// What the footprint of one Gaussian in one tile shares between its rows: the power
+/// A dx^2 / 2 + B dx dy + C dy^2 / 2 is ax + (bx dy + C dy^2 / 2) with ax, bx per lane, so each
+/// row costs one fused multiply-add and one add before the exponential. The forward and the
+/// backward blend use this same function, so they make the same threshold decisions.
+struct KeyTerms {
+  vf dx, ax, bx;
+  float v, half_C, opacity;
+};
+
+inline KeyTerms key_terms(const vf& px, float u, float v, float A, float B, float C,
+                          float opacity) {
+  KeyTerms k;
+  k.dx = u - px;
+  k.ax = (0.5f * A) * k.dx * k.dx;
+  k.bx = B * k.dx;
+  k.v = v;
+  k.half_C = 0.5f * C;
+  k.opacity = opacity;
+  return k;
+}
+
+inline RowFootprint footprint(const KeyTerms& k, float py) {
   RowFootprint f;
-  f.dx = u - px;
-  const float dy = v - py;
-  const vf power = 0.5f * (A * f.dx * f.dx + C * (dy * dy)) + B * f.dx * dy;
+  f.dx = k.dx;
+  const float dy = k.v - py;
+  const vf power = k.ax + (k.bx * dy + k.half_C * (dy * dy));
   const vi in_ellipse = (power <= float(HS_MAX_POWER)) & (power >= 0.f);
   f.G = exp_neg(vmin(splat(float(HS_MAX_POWER)), vmax(splat(0.f), power)));
-  const vf a = opacity * f.G;
+  const vf a = k.opacity * f.G;
   f.inside = in_ellipse & (a >= float(HS_ALPHA_MIN));
   f.clamped = a > float(HS_ALPHA_MAX);
   f.alpha = select(f.clamped, splat(float(HS_ALPHA_MAX)), a);
   return f;
+}
+
+/// Prefetches every cache line of n floats.
+inline void prefetch_lines(const float* p, int n) {
+  const char* a = reinterpret_cast<const char*>(p);
+  const char* e = reinterpret_cast<const char*>(p + n);
+  for (; a < e; a += 64) __builtin_prefetch(a);
+  if (n > 0) __builtin_prefetch(e - 1);
 }
 
 /// The blends visit Gaussians in depth order, i.e. at random places of the per-Gaussian
@@ -121,7 +171,7 @@ inline void prefetch_key(const GaussianView<float>& g, const Projected<float>& p
   __builtin_prefetch(&proj.opacity[gi]);
   __builtin_prefetch(&proj.p_cam[3 * gi + 2]);
   __builtin_prefetch(&g.colors[3 * gi]);
-  if (g.semantic_dims) __builtin_prefetch(&g.semantics[size_t(g.semantic_dims) * gi]);
+  if (g.semantic_dims) prefetch_lines(&g.semantics[size_t(g.semantic_dims) * gi], g.semantic_dims);
 }
 
 inline vf lane_x(int tx0) {
@@ -130,21 +180,45 @@ inline vf lane_x(int tx0) {
   return x;
 }
 
-inline void blend_forward_rows(const GaussianView<float>& g, const Projected<float>& proj,
-                               const TileBins& bins, const CameraParams<float>& cam,
-                               bool render_semantics, ForwardImages<float>& out, int threads) {
+inline vi lane_index() {
+  vi x;
+  for (int i = 0; i < 16; ++i) x[i] = i;
+  return x;
+}
+
+/// D values (from `src`, of which `avail` floats may be read) into SB blocks, lanes past D
+/// zero. With the block count known at compile time (kSB > 0) and room to read whole blocks,
+/// the copy is kSB fixed-size vector loads and one masked select instead of a library call.
+template <int kSB>
+inline void load_padded(const float* src, size_t avail, int D, int SB, vf* blocks) {
+  if (kSB > 0 && avail >= size_t(16 * kSB)) {
+    for (int b = 0; b < kSB; ++b) std::memcpy(&blocks[b], src + 16 * b, sizeof(vf));
+    blocks[kSB - 1] = select(lane_index() < splat_i(D - 16 * (kSB - 1)), blocks[kSB - 1], splat(0.f));
+  } else {
+    load_blocks(src, D, SB, blocks);
+  }
+}
+
+/// The forward blend with the semantic block count fixed at compile time (kSB = 0: no
+/// semantics; kSB > 0: the embedding and its accumulation stay in registers) or not (-1).
+template <int kSB>
+inline void blend_forward_impl(const GaussianView<float>& g, const Projected<float>& proj,
+                               const TileBins& bins, const CameraParams<float>& cam, int D,
+                               ForwardImages<float>& out, int threads) {
   const int W = cam.width, H = cam.height, tiles_x = cam.tiles_x();
   const int tiles = tiles_x * cam.tiles_y();
-  const int D = render_semantics ? g.semantic_dims : 0;
+  const int SB = kSB >= 0 ? kSB : semantic_blocks(D);
+  const size_t sem_values = size_t(g.semantic_dims) * g.count;
   size_t pairs = 0;
 
 #pragma omp parallel num_threads(threads) reduction(+ : pairs)
   {
     vf T[16], rgb[3][16], depth[16], sil[16];
     vi last[16], done[16], blended[16];
-    const int SB = semantic_blocks(D);
     std::vector<vf> sem(size_t(HS_TILE_PIXELS) * SB);  // [pixel][channel block]
-    std::vector<vf> h_blocks(SB);                       // the Gaussian's embedding, padded
+    std::vector<vf> h_dyn(kSB >= 0 ? 0 : SB);            // the Gaussian's embedding, padded
+    vf h_fixed[kSB > 0 ? kSB : 1];
+    vf* h_blocks = kSB >= 0 ? h_fixed : h_dyn.data();
 
 #pragma omp for schedule(dynamic, 8)
     for (int tile = 0; tile < tiles; ++tile) {
@@ -158,26 +232,32 @@ inline void blend_forward_rows(const GaussianView<float>& g, const Projected<flo
         last[r] = blended[r] = splat_i(0);
         done[r] = outside_image;
       }
-      std::fill(sem.begin(), sem.end(), splat(0.f));
-      int rows_done = 0;
+      if constexpr (kSB != 0) std::fill(sem.begin(), sem.end(), splat(0.f));
+      uint32_t live_rows = rows == 32 ? ~0u : (1u << rows) - 1;  // rows not yet all done
 
       const uint64_t begin = bins.tile_ranges[2 * tile], end = bins.tile_ranges[2 * tile + 1];
-      for (uint64_t k = begin; k < end && rows_done < rows; ++k) {
+      for (uint64_t k = begin; k < end && live_rows; ++k) {
         prefetch_key(g, proj, bins, k, end);
         const uint32_t gi = bins.slot_owner[bins.slots[k]];
         const int32_t* box = &proj.pixel_box[4 * gi];
-        const int y0 = std::max(box[1], ty0), y1 = std::min(box[3], ty0 + rows - 1);
+        // Rows outside the box or already done need no footprint.
+        const int y0 = std::max(box[1], ty0 + __builtin_ctz(live_rows));
+        const int y1 = std::min(box[3], ty0 + 31 - __builtin_clz(live_rows));
+        if (y0 > y1) continue;
         const float u = proj.mean2d[2 * gi], v = proj.mean2d[2 * gi + 1];
         const float A = proj.conic[3 * gi], B = proj.conic[3 * gi + 1], C = proj.conic[3 * gi + 2];
         const float o = proj.opacity[gi], z = proj.p_cam[3 * gi + 2];
         const float* c = g.colors + 3 * gi;
-        if (D) load_blocks(g.semantics + size_t(g.semantic_dims) * gi, D, SB, h_blocks.data());
+        if constexpr (kSB != 0) {
+          const size_t at = size_t(g.semantic_dims) * gi;
+          load_padded<kSB>(g.semantics + at, sem_values - at, D, SB, h_blocks);
+        }
         const vi position = splat_i(int32_t(k - begin) + 1);
+        const KeyTerms kt = key_terms(px, u, v, A, B, C, o);
 
         // All footprints first: the rows are independent, so their exp chains overlap.
         RowFootprint f_rows[HS_TILE_SIZE];
-        for (int py = y0; py <= y1; ++py)
-          f_rows[py - y0] = footprint(px, float(py), u, v, A, B, C, o);
+        for (int py = y0; py <= y1; ++py) f_rows[py - y0] = footprint(kt, float(py));
         for (int py = y0; py <= y1; ++py) {
           const int r = py - ty0;
           const RowFootprint& f = f_rows[py - y0];
@@ -192,25 +272,27 @@ inline void blend_forward_rows(const GaussianView<float>& g, const Projected<flo
           rgb[2][r] += c[2] * w;
           depth[r] += z * w;
           sil[r] += w;
-          for (uint32_t bits = D ? lane_bits(contributes) : 0; bits; bits &= bits - 1) {
-            const int i = __builtin_ctz(bits);
-            const float wi = w[i];
-            vf* acc = &sem[size_t(r * 16 + i) * SB];
-            for (int b = 0; b < SB; ++b) acc[b] += h_blocks[b] * wi;
+          if constexpr (kSB != 0) {
+            for (uint32_t bits = lane_bits(contributes); bits; bits &= bits - 1) {
+              const int i = __builtin_ctz(bits);
+              const float wi = w[i];
+              vf* acc = &sem[size_t(r * 16 + i) * SB];
+              for (int b = 0; b < SB; ++b) acc[b] += h_blocks[b] * wi;
+            }
           }
           T[r] = select(contributes, next_T, T[r]);
           last[r] = select_i(contributes, position, last[r]);
           blended[r] -= contributes;  // masks are -1
           if (any(saturates)) {
             done[r] |= saturates;
-            if (all(done[r])) ++rows_done;
+            if (all(done[r])) live_rows &= ~(1u << r);
           }
         }
       }
 
+      const int lanes = std::min(HS_TILE_SIZE, W - tx0);
       for (int r = 0; r < rows; ++r) {
         const int py = ty0 + r;
-        const int lanes = std::min(HS_TILE_SIZE, W - tx0);
         for (int i = 0; i < lanes; ++i) {
           const int x = tx0 + i;
           for (int ch = 0; ch < 3; ++ch) out.color.at(x, py, ch) = rgb[ch][r][i];
@@ -218,8 +300,19 @@ inline void blend_forward_rows(const GaussianView<float>& g, const Projected<flo
           out.silhouette.at(x, py) = sil[r][i];
           out.final_T.at(x, py) = T[r][i];
           out.last_index.at(x, py) = last[r][i];
-          if (D) std::memcpy(&out.semantics.at(x, py, 0), &sem[size_t(r * 16 + i) * SB], sizeof(float) * D);
           pairs += size_t(blended[r][i]);
+        }
+        if constexpr (kSB != 0) {
+          // Pixel by pixel, left to right: a whole-block store may run into the next pixels
+          // of this tile row (written after it), never past the row's last pixel.
+          float* dst = &out.semantics.at(tx0, py, 0);
+          for (int i = 0; i < lanes; ++i) {
+            const vf* src = &sem[size_t(r * 16 + i) * SB];
+            if (kSB > 0 && i * D + 16 * kSB <= lanes * D)
+              std::memcpy(dst + size_t(i) * D, src, sizeof(vf) * (kSB > 0 ? kSB : 1));
+            else
+              std::memcpy(dst + size_t(i) * D, src, sizeof(float) * D);
+          }
         }
       }
     }
@@ -227,19 +320,32 @@ inline void blend_forward_rows(const GaussianView<float>& g, const Projected<flo
   out.pairs = pairs;
 }
 
-inline void blend_backward_rows(const GaussianView<float>& g, const Projected<float>& proj,
-                                const TileBins& bins, const CameraParams<float>& cam,
-                                bool semantics_rendered, const Image<float>& final_T,
-                                const Image<int32_t>& last_index, const GradImages<float>& grad,
-                                std::vector<float>& records, int threads) {
+inline void blend_forward_rows(const GaussianView<float>& g, const Projected<float>& proj,
+                               const TileBins& bins, const CameraParams<float>& cam,
+                               bool render_semantics, ForwardImages<float>& out, int threads) {
+  const int D = render_semantics ? g.semantic_dims : 0;
+  switch (semantic_blocks(D)) {
+    case 0: return blend_forward_impl<0>(g, proj, bins, cam, D, out, threads);
+    case 1: return blend_forward_impl<1>(g, proj, bins, cam, D, out, threads);
+    case 2: return blend_forward_impl<2>(g, proj, bins, cam, D, out, threads);
+    case 3: return blend_forward_impl<3>(g, proj, bins, cam, D, out, threads);
+    case 4: return blend_forward_impl<4>(g, proj, bins, cam, D, out, threads);
+    default: return blend_forward_impl<-1>(g, proj, bins, cam, D, out, threads);
+  }
+}
+
+/// The backward blend; kSB as in blend_forward_impl (here: blocks of the channels with a
+/// gradient).
+template <int kSB>
+inline void blend_backward_impl(const GaussianView<float>& g, const Projected<float>& proj,
+                                const TileBins& bins, const CameraParams<float>& cam, int DS,
+                                const Image<float>& final_T, const Image<int32_t>& last_index,
+                                const GradImages<float>& grad, bool has_color, bool has_depth,
+                                bool has_sil, std::vector<float>& records, int threads) {
   const int W = cam.width, H = cam.height, tiles_x = cam.tiles_x();
   const int tiles = tiles_x * cam.tiles_y();
-  const int D = semantics_rendered ? g.semantic_dims : 0;
   const int RW = record_width(g.semantic_dims);
-  const auto present = [](const Image<float>* im) { return im && !im->empty(); };
-  const bool has_color = present(grad.color), has_depth = present(grad.depth),
-             has_sil = present(grad.silhouette), has_sem = D && present(grad.semantics);
-  const int DS = has_sem ? D : 0;  // semantic channels with a gradient
+  const size_t sem_values = size_t(g.semantic_dims) * g.count;
   records.resize(bins.keys.size() * size_t(RW));
 
 #pragma omp parallel num_threads(threads)
@@ -248,9 +354,12 @@ inline void blend_backward_rows(const GaussianView<float>& g, const Projected<fl
     // gradient, so that dL/da_i = T_i q_i - P / (1 - a_i) with q_i = sum_k dL/dO_k f_ik.
     vf T[16], P[16], dl_rgb[3][16], dl_depth[16], dl_sil[16];
     vi last[16];
-    const int SB = semantic_blocks(DS);
+    const int SB = kSB >= 0 ? kSB : semantic_blocks(DS);
     std::vector<vf> dl_sem(size_t(HS_TILE_PIXELS) * SB);  // [pixel][channel block]
-    std::vector<vf> h_blocks(SB), acc_sem(SB);
+    std::vector<vf> dyn(kSB >= 0 ? 0 : 2 * SB);
+    vf fixed[2 * (kSB > 0 ? kSB : 1)];
+    vf* h_blocks = kSB >= 0 ? fixed : dyn.data();
+    vf* acc_sem = h_blocks + SB;
 
 #pragma omp for schedule(dynamic, 8)
     for (int tile = 0; tile < tiles; ++tile) {
@@ -260,26 +369,45 @@ inline void blend_backward_rows(const GaussianView<float>& g, const Projected<fl
       const int rows = std::min(HS_TILE_SIZE, H - ty0);
       const int lanes = std::min(HS_TILE_SIZE, W - tx0);
       const vf px = lane_x(tx0);
-      for (int r = 0; r < rows; ++r) {
-        const int py = ty0 + r;
+      vi row_last = splat_i(0);  // lane r: the largest last index of row r
+      for (int r = 0; r < 16; ++r) {
         T[r] = P[r] = dl_rgb[0][r] = dl_rgb[1][r] = dl_rgb[2][r] = dl_depth[r] = dl_sil[r] =
             splat(0.f);
         last[r] = splat_i(0);  // lanes past the image edge keep last = 0: never contribute
-        for (int i = 0; i < 16; ++i)
-          for (int b = 0; b < SB; ++b) dl_sem[size_t(r * 16 + i) * SB + b] = splat(0.f);
+        if (r >= rows) continue;
+        const int py = ty0 + r;
+        if constexpr (kSB != 0)
+          for (int i = 0; i < 16; ++i)
+            for (int b = 0; b < SB; ++b) dl_sem[size_t(r * 16 + i) * SB + b] = splat(0.f);
+        int32_t row_max = 0;
         for (int i = 0; i < lanes; ++i) {
           const int x = tx0 + i;
           T[r][i] = final_T.at(x, py);
           last[r][i] = last_index.at(x, py);
+          row_max = std::max(row_max, last[r][i]);
           if (has_color)
             for (int ch = 0; ch < 3; ++ch) dl_rgb[ch][r][i] = grad.color->at(x, py, ch);
           if (has_depth) dl_depth[r][i] = grad.depth->at(x, py);
           if (has_sil) dl_sil[r][i] = grad.silhouette->at(x, py);
-          if (DS) std::memcpy(&dl_sem[size_t(r * 16 + i) * SB], &grad.semantics->at(x, py, 0), sizeof(float) * DS);
+          if constexpr (kSB != 0) {
+            const float* src = &grad.semantics->at(x, py, 0);
+            load_padded<kSB>(src, size_t(grad.semantics->data.data() + grad.semantics->data.size() - src),
+                             DS, SB, &dl_sem[size_t(r * 16 + i) * SB]);
+          }
         }
+        row_last[r] = row_max;
+      }
+      int32_t tile_last = 0;
+      for (int r = 0; r < 16; ++r) tile_last = std::max(tile_last, row_last[r]);
+
+      // Keys past every pixel's last contributor touch nothing: their records are zero.
+      const uint64_t live_end = begin + std::min<uint64_t>(end - begin, uint64_t(tile_last));
+      for (uint64_t k = live_end; k < end; ++k) {
+        float* rec = &records[size_t(bins.slots[k]) * RW];
+        std::fill(rec, rec + RW, 0.f);
       }
 
-      for (uint64_t k = end; k-- > begin;) {
+      for (uint64_t k = live_end; k-- > begin;) {
         if (k >= begin + 16) {  // the same prefetch, walking backwards
           __builtin_prefetch(&bins.slot_owner[bins.slots[k - 16]]);
           const uint32_t ga = bins.slot_owner[bins.slots[k - 8]];
@@ -289,28 +417,38 @@ inline void blend_backward_rows(const GaussianView<float>& g, const Projected<fl
           __builtin_prefetch(&proj.opacity[ga]);
           __builtin_prefetch(&proj.p_cam[3 * ga + 2]);
           __builtin_prefetch(&g.colors[3 * ga]);
-          if (DS) __builtin_prefetch(&g.semantics[size_t(g.semantic_dims) * ga]);
+          if constexpr (kSB != 0) prefetch_lines(&g.semantics[size_t(g.semantic_dims) * ga], DS);
         }
         const uint32_t slot = bins.slots[k];
         const uint32_t gi = bins.slot_owner[slot];
         float* rec = &records[size_t(slot) * RW];
+        const vi position = splat_i(int32_t(k - begin));  // contributes where position < last
+        // Rows whose pixels all stopped before this key need no footprint.
+        const uint32_t live_rows = lane_bits(row_last > position);
         const int32_t* box = &proj.pixel_box[4 * gi];
-        const int y0 = std::max(box[1], ty0), y1 = std::min(box[3], ty0 + rows - 1);
+        const int y0 = live_rows ? std::max(box[1], ty0 + __builtin_ctz(live_rows)) : 1;
+        const int y1 = live_rows ? std::min(box[3], ty0 + 31 - __builtin_clz(live_rows)) : 0;
+        if (y0 > y1) {
+          std::fill(rec, rec + RW, 0.f);
+          continue;
+        }
         const float u = proj.mean2d[2 * gi], v = proj.mean2d[2 * gi + 1];
         const float A = proj.conic[3 * gi], B = proj.conic[3 * gi + 1], C = proj.conic[3 * gi + 2];
         const float o = proj.opacity[gi], z = proj.p_cam[3 * gi + 2];
         const float* c = g.colors + 3 * gi;
-        if (DS) load_blocks(g.semantics + size_t(g.semantic_dims) * gi, DS, SB, h_blocks.data());
-        const vi position = splat_i(int32_t(k - begin));  // contributes where position < last
+        if constexpr (kSB != 0) {
+          const size_t at = size_t(g.semantic_dims) * gi;
+          load_padded<kSB>(g.semantics + at, sem_values - at, DS, SB, h_blocks);
+          for (int b = 0; b < SB; ++b) acc_sem[b] = splat(0.f);
+        }
 
         vf acc_mx = splat(0.f), acc_my = acc_mx, acc_A = acc_mx, acc_B = acc_mx, acc_C = acc_mx,
            acc_o = acc_mx, acc_r = acc_mx, acc_g = acc_mx, acc_b = acc_mx, acc_z = acc_mx;
-        std::fill(acc_sem.begin(), acc_sem.end(), splat(0.f));
         bool touched = false;
 
+        const KeyTerms kt = key_terms(px, u, v, A, B, C, o);
         RowFootprint f_rows[HS_TILE_SIZE];
-        for (int py = y0; py <= y1; ++py)
-          f_rows[py - y0] = footprint(px, float(py), u, v, A, B, C, o);
+        for (int py = y0; py <= y1; ++py) f_rows[py - y0] = footprint(kt, float(py));
         for (int py = y0; py <= y1; ++py) {
           const int r = py - ty0;
           const RowFootprint& f = f_rows[py - y0];
@@ -320,12 +458,12 @@ inline void blend_backward_rows(const GaussianView<float>& g, const Projected<fl
           const vf one_minus_alpha = 1.f - f.alpha;
           const vf T_i = select(ok, T[r] / one_minus_alpha, T[r]);
           const vf w = select(ok, f.alpha * T_i, splat(0.f));
-          const uint32_t ok_bits = DS ? lane_bits(ok) : 0;
+          const uint32_t ok_bits = kSB != 0 ? lane_bits(ok) : 0;
 
           // q = sum_k dL/dO_k f_k; the semantic part is a dot product per pixel.
           vf q = dl_rgb[0][r] * c[0] + dl_rgb[1][r] * c[1] + dl_rgb[2][r] * c[2] +
                  dl_depth[r] * z + dl_sil[r];
-          if (ok_bits) {
+          if constexpr (kSB != 0) {
             alignas(64) float q_sem[16] = {};
             for (uint32_t bits = ok_bits; bits; bits &= bits - 1) {
               const int i = __builtin_ctz(bits);
@@ -346,11 +484,13 @@ inline void blend_backward_rows(const GaussianView<float>& g, const Projected<fl
           acc_g += w * dl_rgb[1][r];
           acc_b += w * dl_rgb[2][r];
           acc_z += w * dl_depth[r];
-          for (uint32_t bits = ok_bits; bits; bits &= bits - 1) {  // dL/dh += w dL/dH
-            const int i = __builtin_ctz(bits);
-            const float wi = w[i];
-            const vf* dl = &dl_sem[size_t(r * 16 + i) * SB];
-            for (int b = 0; b < SB; ++b) acc_sem[b] += dl[b] * wi;
+          if constexpr (kSB != 0) {
+            for (uint32_t bits = ok_bits; bits; bits &= bits - 1) {  // dL/dh += w dL/dH
+              const int i = __builtin_ctz(bits);
+              const float wi = w[i];
+              const vf* dl = &dl_sem[size_t(r * 16 + i) * SB];
+              for (int b = 0; b < SB; ++b) acc_sem[b] += dl[b] * wi;
+            }
           }
 
           // alpha = o G, G = exp(-power); a clamped alpha passes no gradient.
@@ -365,8 +505,11 @@ inline void blend_backward_rows(const GaussianView<float>& g, const Projected<fl
           acc_C += dL_dpower * (0.5f * dy * dy);
         }
 
-        std::fill(rec, rec + RW, 0.f);  // each slot is written exactly once, here
-        if (!touched) continue;
+        // Each slot is written exactly once.
+        if (!touched) {
+          std::fill(rec, rec + RW, 0.f);
+          continue;
+        }
         rec[kRecordMean2d + 0] = sum(acc_mx);
         rec[kRecordMean2d + 1] = sum(acc_my);
         rec[kRecordConic + 0] = sum(acc_A);
@@ -377,10 +520,39 @@ inline void blend_backward_rows(const GaussianView<float>& g, const Projected<fl
         rec[kRecordColor + 1] = sum(acc_g);
         rec[kRecordColor + 2] = sum(acc_b);
         rec[kRecordDepth] = sum(acc_z);
-        for (int d = 0; d < DS; ++d) rec[kRecordSemantics + d] = acc_sem[d / 16][d % 16];
+        float* rs = rec + kRecordSemantics;
+        if constexpr (kSB != 0) {
+          for (int b = 0; b + 1 < SB; ++b) std::memcpy(rs + 16 * b, &acc_sem[b], sizeof(vf));
+          for (int d = 16 * (SB - 1); d < DS; ++d) rs[d] = acc_sem[SB - 1][d - 16 * (SB - 1)];
+        }
+        std::fill(rs + DS, rec + RW, 0.f);  // channels without a gradient
       }
     }
   }
+}
+
+inline void blend_backward_rows(const GaussianView<float>& g, const Projected<float>& proj,
+                                const TileBins& bins, const CameraParams<float>& cam,
+                                bool semantics_rendered, const Image<float>& final_T,
+                                const Image<int32_t>& last_index, const GradImages<float>& grad,
+                                std::vector<float>& records, int threads) {
+  const int D = semantics_rendered ? g.semantic_dims : 0;
+  const auto present = [](const Image<float>* im) { return im && !im->empty(); };
+  const bool has_color = present(grad.color), has_depth = present(grad.depth),
+             has_sil = present(grad.silhouette), has_sem = D && present(grad.semantics);
+  const int DS = has_sem ? D : 0;  // semantic channels with a gradient
+#define HS_BACKWARD(SBV)                                                                      \
+  return blend_backward_impl<SBV>(g, proj, bins, cam, DS, final_T, last_index, grad, has_color, \
+                                  has_depth, has_sil, records, threads)
+  switch (semantic_blocks(DS)) {
+    case 0: HS_BACKWARD(0);
+    case 1: HS_BACKWARD(1);
+    case 2: HS_BACKWARD(2);
+    case 3: HS_BACKWARD(3);
+    case 4: HS_BACKWARD(4);
+    default: HS_BACKWARD(-1);
+  }
+#undef HS_BACKWARD
 }
 
 }  // namespace hierslam::cpu::HS_SIMD_NAMESPACE

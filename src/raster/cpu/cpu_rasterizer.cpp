@@ -1,7 +1,13 @@
 // The public CPU backend: adapts GaussianMap and Camera to the float pipeline and back.
 #include <omp.h>
 
+#include <chrono>
+#include <sstream>
 #include <string>
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include <hierslam/error.h>
 
@@ -36,8 +42,12 @@ cpu::CameraParams<float> params_of(const Camera& camera, const RasterSettings& s
     throw Error("rasterizer: invalid intrinsics (fx " + std::to_string(k.fx) + ", fy " +
                 std::to_string(k.fy) + ", size " + std::to_string(k.width) + "x" +
                 std::to_string(k.height) + ")");
-  if (!is_valid_rigid(camera.world_to_camera))
-    throw Error("rasterizer: the world-to-camera pose is not a finite rigid transform");
+  if (!is_valid_rigid(camera.world_to_camera)) {
+    std::ostringstream m;
+    m << "rasterizer: the world-to-camera pose is not a finite rigid transform:\n"
+      << camera.world_to_camera;
+    throw Error(m.str());
+  }
   cpu::CameraParams<float> c;
   c.fx = float(k.fx), c.fy = float(k.fy), c.cx = float(k.cx), c.cy = float(k.cy);
   c.width = k.width, c.height = k.height;
@@ -132,13 +142,55 @@ class CpuRasterizer final : public Rasterizer {
     return out;
   }
 
+  PoseJacobian pose_jacobian(const GaussianMap& map, const Camera& camera,
+                             const RasterSettings& settings, const RenderResult& fwd,
+                             int stride) override {
+    const auto* state = dynamic_cast<const CpuState*>(fwd.state.get());
+    if (!state) throw Error("rasterizer pose_jacobian: the forward result is not from the cpu backend");
+    const auto cam = params_of(camera, settings);
+    if (state->map_size != map.size() || state->width != cam.width || state->height != cam.height)
+      throw Error("rasterizer pose_jacobian: map or image size changed since the forward pass");
+    if (stride < 1) throw Error("rasterizer pose_jacobian: stride must be >= 1");
+    const auto t0 = std::chrono::steady_clock::now();
+    PoseJacobian out;
+    out.stride = stride;
+    cpu::pose_jacobian(view_of(map), state->forward.proj, state->forward.bins, cam, fwd.last_index,
+                       stride, out.image, thread_count(settings), &tangents_);
+    out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+  }
+
  private:
   std::shared_ptr<CpuState> spare_;
   std::vector<float> records_;
+  std::vector<float> tangents_;
 };
 
 }  // namespace
 
-std::unique_ptr<Rasterizer> make_cpu_rasterizer() { return std::make_unique<CpuRasterizer>(); }
+namespace {
+// Every forward returns fresh images and every backward fresh gradient arrays (the interface
+// hands them over by value). glibc serves blocks above its mmap threshold (at most 32 MB) with
+// a fresh mmap each time, so a semantic image or gradient (D = 26: 85 MB) page-faults every
+// call: ~35 ms per 85 MB here, against ~9 ms to zero reused heap memory. Keep such blocks in
+// the heap once freed, so the next frame's identical allocation reuses them. Process-wide, set
+// once, when the first CPU rasterizer is made.
+void keep_large_blocks_in_heap() {
+#if defined(__GLIBC__)
+  static const bool done = [] {
+    constexpr int kBytes = 1 << 30;
+    mallopt(M_MMAP_THRESHOLD, kBytes);
+    mallopt(M_TRIM_THRESHOLD, kBytes);
+    return true;
+  }();
+  (void)done;
+#endif
+}
+}  // namespace
+
+std::unique_ptr<Rasterizer> make_cpu_rasterizer() {
+  keep_large_blocks_in_heap();
+  return std::make_unique<CpuRasterizer>();
+}
 
 }  // namespace hierslam

@@ -161,6 +161,18 @@ void render_backward(const GaussianView<S>& g, const CameraParams<S>& cam,
                      const Image<int32_t>& last_index, const GradImages<S>& grad,
                      ParamGradients<S>& out, int threads, std::vector<S>* records = nullptr);
 
+/// The forward-mode pose pass (pose_jacobian.cpp): per pixel, d(r, g, b, depth, silhouette)/dxi
+/// for the left update T_cw <- exp(xi^) T_cw at xi = 0 (translation first), after a forward
+/// pass with the same `proj`, `bins` and its `last_index`. `jacobian` becomes W x H x 30,
+/// channel-major per pixel: value [6 * channel + k] is d(channel)/dxi_k. Only pixels with
+/// x % stride == 0 and y % stride == 0 are computed, the others are 0.
+constexpr int kPoseJacobianChannels = 5;
+constexpr int kPoseJacobianWidth = 6 * kPoseJacobianChannels;
+template <typename S>
+void pose_jacobian(const GaussianView<S>& g, const Projected<S>& proj, const TileBins& bins,
+                   const CameraParams<S>& cam, const Image<int32_t>& last_index, int stride,
+                   Image<S>& jacobian, int threads, std::vector<S>* tangents_scratch = nullptr);
+
 /// Sorts (tile << 32 | depth bits) keys with their values, stably: by tile (most significant
 /// digit, one counting pass) then each tile by depth in parallel. Keys' tiles must be < tiles.
 void sort_tile_keys(std::vector<uint64_t>& keys, std::vector<uint32_t>& values, size_t tiles,

@@ -7,7 +7,7 @@ namespace hierslam {
 
 std::unique_ptr<PoseOptimizer> make_pose_optimizer(const std::string& name) {
   if (name == "adam") return tracking::make_adam_tracker();
-  if (name == "ceres") throw Error("tracking optimizer 'ceres' is not in this build yet (choose adam)");
+  if (name == "ceres") return tracking::make_ceres_tracker();
   throw Error("unknown tracking optimizer '" + name + "' (choose adam or ceres)");
 }
 
