@@ -9,5 +9,8 @@ configure_and_build
 if [ -z "${HIERSLAM_SHARED_DATA:-}" ] && [ -d "$HIERSLAM_ROOT/../shared/data" ]; then
   export HIERSLAM_SHARED_DATA="$HIERSLAM_ROOT/../shared/data"
 fi
+# ctest runs tests side by side on every core; OpenMP threads that spin while waiting would
+# then steal each other's cores (tests ran 3-5x slower), so let them sleep instead.
+export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-PASSIVE}"
 cd "$BUILD_DIR"
 ctest --output-on-failure -j "$(nproc)" "$@"

@@ -1,0 +1,69 @@
+// The tree coding: per-level sibling-index codes, one-hot targets, top-down decoding and the
+// per-level ground truth derived from a label image.
+#include <hierslam/error.h>
+#include <hierslam/semantics.h>
+
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace hierslam {
+
+std::vector<int> ClassTree::class_path(int k) const {
+  if (k < 0 || k >= num_classes()) throw Error("tree '" + name_ + "': no class index " + std::to_string(k));
+  const int L = num_levels();
+  return std::vector<int>(paths_.begin() + static_cast<size_t>(k) * L, paths_.begin() + static_cast<size_t>(k + 1) * L);
+}
+
+std::vector<int> ClassTree::class_code(int k) const {
+  std::vector<int> code = class_path(k);
+  for (int& n : code) n = node(n).index;
+  return code;
+}
+
+std::vector<float> ClassTree::encode(int class_id) const {
+  const int k = class_index(class_id);
+  if (k < 0) throw Error("tree '" + name_ + "': class id " + std::to_string(class_id) + " is not in the tree");
+  std::vector<float> h(dims(), 0.0f);
+  const std::vector<int> code = class_code(k);
+  for (int l = 0; l < num_levels(); ++l) h[level_offset(l) + code[l]] = 1.0f;
+  return h;
+}
+
+void ClassTree::decode(const float* h, int* nodes_out) const {
+  int parent = num_nodes();  // the CSR entry of the top nodes
+  for (int l = 0; l < num_levels(); ++l) {
+    const float* block = h + offsets_[l];
+    // Only the children of the node chosen at level l-1 compete; child i sits at slot i.
+    int best = child_list_[first_child_[parent]];
+    float best_value = -std::numeric_limits<float>::infinity();
+    for (int c = first_child_[parent]; c < first_child_[parent + 1]; ++c) {
+      const int pos = child_list_[c];
+      const float v = block[nodes_[pos].index];
+      if (v > best_value) {  // strict: ties keep the lower index; NaN never wins
+        best_value = v;
+        best = pos;
+      }
+    }
+    nodes_out[l] = nodes_[best].id;
+    parent = best;
+  }
+}
+
+ImageI32 ClassTree::level_labels(const ImageI32& labels, int level) const {
+  if (level < 0 || level >= num_levels())
+    throw Error("level_labels: level " + std::to_string(level) + " out of range (tree '" + name_ + "' has " +
+                std::to_string(num_levels()) + ")");
+  if (labels.channels != 1) throw Error("level_labels: the label image must have 1 channel");
+  ImageI32 out(labels.width, labels.height, 1);
+  const int L = num_levels();
+  const long long n = static_cast<long long>(labels.data.size());
+#pragma omp parallel for schedule(static)
+  for (long long i = 0; i < n; ++i) {
+    const int k = class_index(labels.data[i]);
+    out.data[i] = k < 0 ? -1 : paths_[static_cast<size_t>(k) * L + level];
+  }
+  return out;
+}
+
+}  // namespace hierslam

@@ -1,0 +1,58 @@
+// The semantic losses (float maths), the reference schedule, and the per-iteration trainer.
+#include <hierslam/error.h>
+#include <hierslam/semantics.h>
+
+#include <string>
+#include <utility>
+
+#include "semantics/semantic_loss_kernel.h"
+
+namespace hierslam {
+
+int semantic_switch_iteration(int mapping_iterations) {
+  if (mapping_iterations < 1)
+    throw Error("semantic_switch_iteration: mapping_iterations must be >= 1, got " +
+                std::to_string(mapping_iterations));
+  // round(14 / 60 * n), half up, in integers: the reference switches at index 14 of 60.
+  return static_cast<int>((14LL * mapping_iterations + 30) / 60);
+}
+
+SemanticLossWeights semantic_loss_weights(int iteration, int mapping_iterations) {
+  SemanticLossWeights w;
+  w.inter = 1.0;
+  w.cross = iteration >= semantic_switch_iteration(mapping_iterations) ? 5.0 : 0.0;
+  return w;
+}
+
+SemanticLossValue semantic_loss(const ClassTree& tree, const LinearHead& head, const ImageF& semantics,
+                                const ImageI32& labels, SemanticLossWeights weights,
+                                const SemanticLossOptions& options, const ImageU8* mask,
+                                ImageF* grad_semantics, LinearHead::Gradient* grad_head) {
+  return semantics_detail::semantic_loss_impl<float>(tree, head, semantics, labels, weights, options, mask,
+                                                     grad_semantics, grad_head);
+}
+
+SemanticTrainer::SemanticTrainer(ClassTree tree, const Settings& settings)
+    : tree_(std::move(tree)), settings_(settings) {
+  if (tree_.dims() == 0) throw Error("SemanticTrainer: the tree is empty (D = 0)");
+  semantic_switch_iteration(settings_.mapping_iterations);  // validates the count
+  head_ = LinearHead(tree_.dims(), tree_.num_classes(), settings_.seed);
+  head_.set_learning_rate(settings_.head_learning_rate);
+}
+
+SemanticLossValue SemanticTrainer::mapping_iteration(int iteration, const ImageF& semantics,
+                                                     const ImageI32& labels, double scale,
+                                                     ImageF* grad_semantics, const ImageU8* mask) {
+  SemanticLossWeights w = semantic_loss_weights(iteration, settings_.mapping_iterations);
+  w.inter *= scale;
+  w.cross *= scale;
+  LinearHead::Gradient grad_head;
+  const bool train_head = w.cross != 0;
+  SemanticLossValue value = semantic_loss(tree_, head_, semantics, labels, w, settings_.loss, mask,
+                                          grad_semantics, train_head ? &grad_head : nullptr);
+  // F is updated after its gradient (and dL/dH) were taken with the current parameters.
+  if (train_head && value.pixels > 0) head_.adam_step(grad_head);
+  return value;
+}
+
+}  // namespace hierslam
