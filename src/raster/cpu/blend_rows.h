@@ -555,4 +555,19 @@ inline void blend_backward_rows(const GaussianView<float>& g, const Projected<fl
 #undef HS_BACKWARD
 }
 
+// The entry points blend_dispatch.cpp calls, one pair per compiled instruction set.
+void forward(const GaussianView<float>& g, const Projected<float>& proj, const TileBins& bins,
+             const CameraParams<float>& cam, bool render_semantics, ForwardImages<float>& out,
+             int threads) {
+  blend_forward_rows(g, proj, bins, cam, render_semantics, out, threads);
+}
+
+void backward(const GaussianView<float>& g, const Projected<float>& proj, const TileBins& bins,
+              const CameraParams<float>& cam, bool semantics_rendered,
+              const Image<float>& final_T, const Image<int32_t>& last_index,
+              const GradImages<float>& grad, std::vector<float>& records, int threads) {
+  blend_backward_rows(g, proj, bins, cam, semantics_rendered, final_T, last_index, grad,
+                      records, threads);
+}
+
 }  // namespace hierslam::cpu::HS_SIMD_NAMESPACE
