@@ -56,6 +56,10 @@ void print_metrics(const RunMetrics& m) {
   row("render", "render_fps", "FPS", "%.1f");
   row("tracking failures", "tracking_failures", "frames", "%.0f");
   row("peak memory", "peak_rss_mb", "MB", "%.0f");
+  row("mIoU", "miou_pct", "%", "%.2f");
+  for (size_t l = 0; l < m.miou_levels_pct.size(); ++l)
+    std::printf("  %-26s %12.2f %%\n", ("mIoU level " + std::to_string(l)).c_str(), m.miou_levels_pct[l]);
+  row("semantic storage", "semantic_bytes", "bytes", "%.0f");
 }
 
 }  // namespace
@@ -103,9 +107,13 @@ int main(int argc, char** argv) {
     const std::string semantic = args.get("--semantic");
     if (semantic != "none" && semantic != "flat" && semantic != "hier")
       args.fail("--semantic must be none, flat or hier, got '" + semantic + "'");
-    if (semantic != "none")
-      throw Error("--semantic " + semantic +
-                  ": the semantic losses are not in this build yet; run with --semantic none");
+    options.semantic_mode = semantic;
+    if (semantic != "none") {
+      options.tree_path = pick("--tree", "tree", "data/trees/" + kind + ".json");
+      if (!fs::exists(options.tree_path))
+        throw Error("--semantic " + semantic + " needs a class tree: " + options.tree_path +
+                    (args.has("--tree") ? " does not exist" : " does not exist; give one with --tree FILE"));
+    }
     options.backend = args.get("--backend");
     if (options.backend == "auto") {
       std::fprintf(stderr, "hierslam_run: --backend auto: no Vulkan backend in this build, using cpu\n");
@@ -127,7 +135,7 @@ int main(int argc, char** argv) {
     dopts.stride = args.has("--stride") || !run_args.contains("stride")
                        ? int(args.get_int("--stride"))
                        : run_args["stride"].get<int>();
-    dopts.load_labels = false;
+    dopts.load_labels = semantic != "none";
     const auto dataset = open_dataset(kind, root, seq, dopts);
 
     fs::create_directories(options.out_dir);
@@ -135,7 +143,7 @@ int main(int argc, char** argv) {
       nlohmann::json saved = {{"dataset", kind}, {"seq", seq}, {"data_root", root},
                               {"config", config_path}, {"max_frames", dopts.max_frames},
                               {"stride", dopts.stride}, {"backend", options.backend},
-                              {"semantic", semantic}};
+                              {"semantic", semantic}, {"tree", options.tree_path}};
       std::ofstream(fs::path(options.out_dir) / "run.json") << saved.dump(2) << "\n";
     }
     const Intrinsics K = dataset->intrinsics();

@@ -15,7 +15,11 @@ struct RunOptions {
   std::string out_dir;          ///< created if missing
   bool resume = false;          ///< continue from out_dir/checkpoints/latest.bin
   std::string backend = "cpu";  ///< rasterizer backend
-  int semantic_dims = 0;
+  /// "none", "flat" (the tree's leaves as classes, one level) or "hier" (the tree).
+  std::string semantic_mode = "none";
+  /// The class tree (FORMATS "Tree file") for flat and hier; its classes must be the
+  /// dataset's ids (the dataset must have label images).
+  std::string tree_path;
   /// Called after every frame with its report, the frames done and the total.
   std::function<void(const FrameReport&, size_t done, size_t total)> on_frame;
   /// Called for messages worth a line of the log (failed tracks, checkpoints, evaluation).
@@ -29,6 +33,7 @@ struct RunOptions {
 /// FORMATS.md). Values that do not apply are absent.
 struct RunMetrics {
   std::map<std::string, double> values;
+  std::vector<double> miou_levels_pct;  ///< with semantics: per level, root side first
   std::string json;  ///< metrics.json's text
   bool stopped = false;  ///< should_stop ended the run early: no metrics were computed
   size_t frames_done = 0;

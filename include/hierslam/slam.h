@@ -15,6 +15,7 @@
 #include <hierslam/dataset.h>
 #include <hierslam/gaussian_map.h>
 #include <hierslam/rasterizer.h>
+#include <hierslam/semantics.h>
 #include <hierslam/tracking.h>
 
 namespace hierslam {
@@ -87,6 +88,7 @@ struct FrameReport {
   int mapping_iterations = 0;
   double mapping_seconds = 0;
   double mapping_final_loss = 0;
+  double mapping_semantic_loss = 0;  ///< semantic_weight x L_sem of the last mapping iteration
   bool loss_jump = false;      ///< tracking loss per pixel jumped (see TrackingConfig::loss_jump)
 };
 
@@ -99,6 +101,13 @@ class SlamSystem {
   ~SlamSystem();
   SlamSystem(const SlamSystem&) = delete;
   SlamSystem& operator=(const SlamSystem&) = delete;
+
+  /// Turns on semantics before the first frame: the map carries tree.dims() channels, every
+  /// mapping iteration adds mapping.semantic_weight x L_sem on the views' label images, and F
+  /// (the linear head) is trained with it. Pass ClassTree::flat(classes) for the flat mode.
+  void enable_semantics(const ClassTree& tree);
+  /// The semantic trainer (tree and F), or null without semantics.
+  const SemanticTrainer* semantics() const;
 
   /// Tracks frame `frame.index` (which must be the next one), then maps when it is due.
   FrameReport process(const Frame& frame);

@@ -18,7 +18,7 @@
 namespace hierslam {
 namespace {
 
-constexpr char kMagic[8] = {'H', 'S', 'C', 'K', 'P', 'T', '0', '1'};
+constexpr char kMagic[8] = {'H', 'S', 'C', 'K', 'P', 'T', '0', '2'};
 
 class Writer {
  public:
@@ -112,6 +112,17 @@ void SlamSystem::save_checkpoint(const std::string& path) const {
       w.pod(k.intrinsics);
       w.vec(k.color);
       w.vec(k.depth);
+      w.vec(k.labels);
+    }
+    // The semantic head F and its Adam state (its optimizer lives across mapping steps).
+    w.pod(uint8_t(s.semantics ? 1 : 0));
+    if (s.semantics) {
+      const LinearHead& head = s.semantics->head();
+      const AdamState adam = head.optimizer_state();
+      w.vec(head.parameters());
+      w.vec(adam.first_moment);
+      w.vec(adam.second_moment);
+      w.pod(int32_t(adam.steps));
     }
     out.write(kMagic, sizeof kMagic);  // a complete file ends with the magic again
     if (!out) throw Error(tmp + ": writing the checkpoint failed (disk full?)");
@@ -164,8 +175,24 @@ void SlamSystem::load_checkpoint(const std::string& path) {
     k.intrinsics = r.pod<Intrinsics>();
     k.color = r.vec<uint8_t>();
     k.depth = r.vec<float>();
+    k.labels = r.vec<int32_t>();
     const size_t px = size_t(k.intrinsics.width) * k.intrinsics.height;
-    if (k.color.size() != 3 * px || k.depth.size() != px) r.fail("keyframe image sizes");
+    if (k.color.size() != 3 * px || k.depth.size() != px || (!k.labels.empty() && k.labels.size() != px))
+      r.fail("keyframe image sizes");
+  }
+  const bool has_semantics = r.pod<uint8_t>() != 0;
+  if (has_semantics != bool(s.semantics))
+    throw Error(path + ": the checkpoint was written " + (has_semantics ? "with" : "without") +
+                " semantics, this run is " + (s.semantics ? "with" : "without"));
+  std::vector<float> head_params;
+  AdamState head_adam;
+  if (has_semantics) {
+    head_params = r.vec<float>();
+    head_adam.first_moment = r.vec<float>();
+    head_adam.second_moment = r.vec<float>();
+    head_adam.steps = r.pod<int32_t>();
+    if (head_params.size() != s.semantics->head().parameters().size())
+      throw Error(path + ": the checkpoint's semantic head does not fit this tree");
   }
   char end[8];
   in.read(end, sizeof end);
@@ -183,6 +210,10 @@ void SlamSystem::load_checkpoint(const std::string& path) {
   std::copy(opacity.begin(), opacity.end(), s.map.opacity_logits());
   std::copy(semantics.begin(), semantics.end(), s.map.semantics());
   s.keyframes = std::move(keyframes);
+  if (has_semantics) {
+    s.semantics->head().parameters() = std::move(head_params);
+    s.semantics->head().restore_optimizer_state(std::move(head_adam));
+  }
 }
 
 }  // namespace hierslam

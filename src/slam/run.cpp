@@ -102,8 +102,21 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
   const size_t N = dataset.size();
   if (N == 0) throw Error(dataset.path() + ": the sequence has no frames");
 
-  SlamSystem slam(config, dataset.intrinsics(), make_rasterizer(options.backend), N,
-                  options.semantic_dims);
+  SlamSystem slam(config, dataset.intrinsics(), make_rasterizer(options.backend), N);
+  const bool semantic = options.semantic_mode != "none";
+  if (semantic) {
+    if (options.semantic_mode != "flat" && options.semantic_mode != "hier")
+      throw Error("semantic mode '" + options.semantic_mode + "' (choose none, flat or hier)");
+    if (!dataset.has_labels())
+      throw Error(dataset.path() + ": semantic mode " + options.semantic_mode +
+                  " needs label images, and this sequence has none");
+    const ClassTree tree = ClassTree::load(options.tree_path);
+    slam.enable_semantics(options.semantic_mode == "flat" ? ClassTree::flat(tree.class_list(), tree.name() + "-flat")
+                                                          : tree);
+    say("semantics: " + options.semantic_mode + ", " + std::to_string(slam.semantics()->tree().dims()) +
+        " channels, " + std::to_string(slam.semantics()->tree().classes().size()) + " classes, tree " +
+        options.tree_path);
+  }
   Totals totals;
   if (options.resume) {
     if (!fs::exists(checkpoint))
@@ -165,7 +178,11 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
   float max_depth = 0.f;
   std::vector<double> psnrs, ssims, msssims, depth_l1s, render_ms;
   RasterSettings plain;
-  plain.render_semantics = false;
+  plain.render_semantics = semantic;
+  const SemanticTrainer* sem = slam.semantics();
+  const int levels = sem ? int(sem->tree().levels().size()) : 0;
+  std::vector<double> miou_frames;
+  std::vector<std::vector<double>> miou_level_frames(levels);
   for (size_t i = 0; i < N; ++i) {
     // Ground truth of every frame; images only for the evaluated ones.
     const std::optional<Mat4> gt = dataset.ground_truth(i);
@@ -187,6 +204,22 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
     ssims.push_back(ssim(rendered, observed));
     msssims.push_back(ms_ssim(rendered, observed));
     depth_l1s.push_back(depth_l1(r.depth, f.depth));
+    if (sem && !f.labels.empty()) {
+      const ClassTree& tree = sem->tree();
+      const ImageI32 predicted = predict_classes(tree, sem->head(), r.semantics);
+      miou_frames.push_back(frame_miou(f.labels, predicted));
+      const std::vector<ImageI32> nodes = predict_levels(tree, r.semantics);
+      std::vector<ImageF> panel{colorize(f.labels), colorize(predicted)};
+      std::vector<std::string> labels{"labels", "prediction"};
+      for (int l = 0; l < levels; ++l) {
+        miou_level_frames[l].push_back(frame_miou(tree.level_labels(f.labels, l), nodes[l]));
+        panel.push_back(colorize(nodes[l]));
+        labels.push_back("level " + std::to_string(l));
+      }
+      char sname[64];
+      std::snprintf(sname, sizeof sname, "frame%06zu_semantic.png", i);
+      save_panel_png((out / "renders" / sname).string(), panel, labels);
+    }
     char name[64];
     std::snprintf(name, sizeof name, "frame%06zu.png", i);
     save_panel_png((out / "renders" / name).string(),
@@ -243,6 +276,17 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
   m["render_fps"] = render_ms.empty() ? 0 : 1000.0 / median(render_ms);
   if (map.semantic_dims() > 0) m["render_fps_semantic"] = render_fps_semantic;
   m["peak_rss_mb"] = peak_rss_mb();
+  if (sem) {
+    m["miou_pct"] = 100 * mean(miou_frames);
+    for (int l = 0; l < levels; ++l) metrics.miou_levels_pct.push_back(100 * mean(miou_level_frames[l]));
+    // Embeddings, and F with its two Adam moments (the embeddings' optimizer is re-created
+    // every mapping step and is not kept).
+    m["semantic_bytes"] = double(map.semantic_bytes() + 3 * sizeof(float) * sem->head().parameters().size());
+    nlohmann::json head = {{"dims", sem->tree().dims()}, {"classes", nlohmann::json::array()},
+                           {"weights_row_major_then_bias", sem->head().parameters()}};
+    for (const auto& c : sem->tree().class_list()) head["classes"].push_back({{"id", c.id}, {"name", c.name}});
+    write_text(out / "semantic_head.json", head.dump() + "\n");
+  }
 
   // Trajectory plot (top view).
   std::vector<Eigen::Vector3d> est_xyz, gt_xyz;
@@ -259,7 +303,11 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
 
   nlohmann::json j;
   for (const auto& [k, v] : m) j[k] = v;
-  j["semantic_mode"] = "none";
+  j["semantic_mode"] = options.semantic_mode;
+  if (sem) {
+    j["miou_levels_pct"] = metrics.miou_levels_pct;
+    j["tree"] = options.tree_path;
+  }
   j["backend"] = options.backend;
   j["tracking_optimizer"] = config.tracking.optimizer;
   metrics.json = j.dump(2);

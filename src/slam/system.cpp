@@ -35,6 +35,19 @@ SlamSystem::SlamSystem(const SlamConfig& config, const Intrinsics& intrinsics,
 
 SlamSystem::~SlamSystem() = default;
 
+void SlamSystem::enable_semantics(const ClassTree& tree) {
+  Impl& s = *impl_;
+  if (!s.trajectory.empty()) throw Error("SlamSystem::enable_semantics: call it before the first frame");
+  if (tree.dims() <= 0) throw Error("SlamSystem::enable_semantics: the tree has no semantic channels");
+  SemanticTrainer::Settings settings;
+  settings.mapping_iterations = std::max(1, s.config.mapping.iterations);
+  settings.seed = uint32_t(s.config.seed);
+  s.semantics = std::make_unique<SemanticTrainer>(tree, settings);
+  s.map = GaussianMap(tree.dims());
+}
+
+const SemanticTrainer* SlamSystem::semantics() const { return impl_->semantics.get(); }
+
 const GaussianMap& SlamSystem::map() const { return impl_->map; }
 const std::vector<Mat4>& SlamSystem::trajectory() const { return impl_->trajectory; }
 const SlamConfig& SlamSystem::config() const { return impl_->config; }
@@ -60,6 +73,9 @@ FrameReport SlamSystem::process(const Frame& frame) {
                 ", the system was made for " + std::to_string(s.intrinsics.width) + "x" +
                 std::to_string(s.intrinsics.height));
 
+  if (s.semantics && (frame.labels.width != frame.depth.width || frame.labels.height != frame.depth.height))
+    throw Error("semantics are on, but frame " + std::to_string(t) +
+                (frame.labels.empty() ? " has no label image" : "'s label image has another size than its depth"));
   FrameReport report;
   report.index = t;
   Mat4 pose;
@@ -118,18 +134,22 @@ FrameReport SlamSystem::process(const Frame& frame) {
     }
     for (size_t k : candidates) {
       const Keyframe& kf = s.keyframes[k];
-      window.push_back({kf.color_image(), kf.depth_image(), Camera{kf.intrinsics, kf.world_to_camera}});
+      window.push_back({kf.color_image(), kf.depth_image(), Camera{kf.intrinsics, kf.world_to_camera},
+                        kf.label_image()});
     }
-    window.push_back({frame.color, frame.depth, Camera{frame.intrinsics, pose}});
+    window.push_back({frame.color, frame.depth, Camera{frame.intrinsics, pose},
+                      s.semantics ? frame.labels : ImageI32()});
     MappingConfig step = mc;
     if (t == 0) step.iterations = mc.first_frame_iterations;
     const slam::MappingStats ms =
-        slam::optimize_map(s.map, window, *s.rasterizer, step, s.scene_radius, cfg.seed, t);
+        slam::optimize_map(s.map, window, *s.rasterizer, step, s.scene_radius, cfg.seed, t,
+                           s.semantics.get());
     report.mapped = true;
     report.mapping_iterations = ms.iterations;
     report.gaussians_pruned = ms.pruned;
     report.mapping_seconds = ms.seconds;
     report.mapping_final_loss = ms.final_loss;
+    report.mapping_semantic_loss = ms.semantic_loss;
   }
 
   bool has_depth = false;
@@ -140,7 +160,7 @@ FrameReport SlamSystem::process(const Frame& frame) {
     }
   const bool second_to_last = s.num_frames >= 2 && size_t(t) == s.num_frames - 2;
   if (has_depth && (t == 0 || (t + 1) % mc.keyframe_every == 0 || second_to_last)) {
-    s.keyframes.push_back(Keyframe::from_frame(frame, pose));
+    s.keyframes.push_back(Keyframe::from_frame(frame, pose, s.semantics != nullptr));
     report.keyframe = true;
   }
   return report;

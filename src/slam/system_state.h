@@ -20,6 +20,7 @@ struct SlamSystem::Impl {
   std::vector<slam::Keyframe> keyframes;
   double scene_radius = 0;                // max depth of frame 0 / 3
   double last_loss_per_pixel = 0;         // for the loss-jump test
+  std::unique_ptr<SemanticTrainer> semantics;  // null without semantics
 };
 
 }  // namespace hierslam

@@ -131,3 +131,49 @@ TEST(SlamRun, RejectsFramesOutOfOrderAndWrongSize) {
   f.intrinsics = f.intrinsics.scaled(0.5);
   EXPECT_THROW(slam.process(f), Error);
 }
+
+TEST(SlamRun, HierarchicalSemanticsLearnAndResume) {
+  // The generated sequence carries Replica's class list, as data/trees/replica.json.
+  DatasetOptions opts;
+  opts.max_frames = 8;
+  const auto dataset = open_dataset("replica", sequence_root().string(), "room", opts);
+  ASSERT_TRUE(dataset->has_labels());
+  SlamConfig config = test_config();
+  RunOptions full;
+  full.out_dir = hierslam::testing::scratch_dir("slam-sem-full").string();
+  full.semantic_mode = "hier";
+  full.tree_path = std::string(HIERSLAM_SOURCE_DIR) + "/data/trees/replica.json";
+  const RunMetrics m = run_slam(*dataset, config, full);
+  ASSERT_EQ(m.miou_levels_pct.size(), 7u);
+  EXPECT_GT(m.values.at("miou_pct"), 80.0);
+  for (size_t l = 0; l < m.miou_levels_pct.size(); ++l)
+    EXPECT_GT(m.miou_levels_pct[l], 40.0) << "level " << l;
+  EXPECT_GT(m.values.at("semantic_bytes"), 0.0);
+  for (const char* f : {"semantic_head.json", "renders/frame000000_semantic.png"})
+    EXPECT_TRUE(fs::exists(fs::path(full.out_dir) / f)) << f;
+  EXPECT_EQ(load_map_ply((fs::path(full.out_dir) / "map.ply").string()).semantic_dims(), 29);
+
+  // F and its optimizer state travel in the checkpoint: resume stays bit for bit.
+  RunOptions part = full;
+  part.out_dir = hierslam::testing::scratch_dir("slam-sem-part").string();
+  size_t seen = 0;
+  part.on_frame = [&](const FrameReport&, size_t done, size_t) { seen = done; };
+  part.should_stop = [&] { return seen >= 5; };
+  ASSERT_TRUE(run_slam(*dataset, config, part).stopped);
+  RunOptions resume = full;
+  resume.out_dir = part.out_dir;
+  resume.resume = true;
+  run_slam(*dataset, config, resume);
+  EXPECT_EQ(read_file(fs::path(full.out_dir) / "semantic_head.json"),
+            read_file(fs::path(part.out_dir) / "semantic_head.json"));
+  EXPECT_EQ(read_file(fs::path(full.out_dir) / "map.ply"), read_file(fs::path(part.out_dir) / "map.ply"));
+
+  // A tree whose classes the data lacks is not the problem of a missing label image: a
+  // dataset without labels is refused.
+  DatasetOptions no_labels = opts;
+  no_labels.load_labels = false;
+  const auto unlabelled = open_dataset("replica", sequence_root().string(), "room", no_labels);
+  RunOptions bad = full;
+  bad.out_dir = hierslam::testing::scratch_dir("slam-sem-bad").string();
+  EXPECT_THROW(run_slam(*unlabelled, config, bad), Error);
+}

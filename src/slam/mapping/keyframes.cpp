@@ -7,7 +7,7 @@
 
 namespace hierslam::slam {
 
-Keyframe Keyframe::from_frame(const Frame& frame, const Mat4& world_to_camera) {
+Keyframe Keyframe::from_frame(const Frame& frame, const Mat4& world_to_camera, bool keep_labels) {
   Keyframe k;
   k.index = frame.index;
   k.world_to_camera = world_to_camera;
@@ -16,7 +16,15 @@ Keyframe Keyframe::from_frame(const Frame& frame, const Mat4& world_to_camera) {
   for (size_t i = 0; i < frame.color.data.size(); ++i)
     k.color[i] = uint8_t(std::lround(std::clamp(frame.color.data[i], 0.f, 1.f) * 255.f));
   k.depth = frame.depth.data;
+  if (keep_labels) k.labels = frame.labels.data;
   return k;
+}
+
+ImageI32 Keyframe::label_image() const {
+  if (labels.empty()) return {};
+  ImageI32 im(intrinsics.width, intrinsics.height, 1);
+  im.data = labels;
+  return im;
 }
 
 ImageF Keyframe::color_image() const {

@@ -14,12 +14,16 @@ struct Keyframe {
   Intrinsics intrinsics;
   std::vector<uint8_t> color;  // W x H x 3
   std::vector<float> depth;    // W x H
+  std::vector<int32_t> labels; // W x H class ids, empty without semantics
 
-  static Keyframe from_frame(const Frame& frame, const Mat4& world_to_camera);
+  static Keyframe from_frame(const Frame& frame, const Mat4& world_to_camera, bool keep_labels);
   /// The colour and depth as images (colour / 255).
   ImageF color_image() const;
   ImageF depth_image() const;
-  size_t bytes() const { return color.size() + depth.size() * sizeof(float); }
+  ImageI32 label_image() const;
+  size_t bytes() const {
+    return color.size() + depth.size() * sizeof(float) + labels.size() * sizeof(int32_t);
+  }
 };
 
 /// Keyframes whose view overlaps the current frame: `samples` valid pixels of the frame are

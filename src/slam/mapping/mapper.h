@@ -20,12 +20,14 @@ size_t densify(GaussianMap& map, const Frame& frame, const Mat4& world_to_camera
 struct WindowView {
   ImageF color, depth;
   Camera camera;
+  ImageI32 labels;  // empty: no semantic loss on this view
 };
 
 struct MappingStats {
   int iterations = 0;
   size_t pruned = 0;
   double final_loss = 0;
+  double semantic_loss = 0;
   double seconds = 0;
 };
 
@@ -33,9 +35,12 @@ struct MappingStats {
 /// each iteration on one view of `window` drawn at random, with the loss
 ///   depth_weight * mean depth L1 (valid depth) + color_weight * ((1 - s) L1 + s (1 - SSIM)),
 /// pruning at the iterations listed in config.prune_iterations.
+/// With `semantics`, each iteration also renders the semantic channels and adds
+/// config.semantic_weight x L_sem on the view's labels (and trains F).
 MappingStats optimize_map(GaussianMap& map, const std::vector<WindowView>& window,
                           Rasterizer& rasterizer, const MappingConfig& config,
-                          double scene_radius, uint64_t seed, int frame_index);
+                          double scene_radius, uint64_t seed, int frame_index,
+                          SemanticTrainer* semantics = nullptr);
 
 /// Flags the Gaussians with opacity below config.prune_opacity or radius above
 /// config.prune_radius_factor x scene_radius.

@@ -74,14 +74,15 @@ std::vector<unsigned char> prune_flags(const GaussianMap& map, const MappingConf
 
 MappingStats optimize_map(GaussianMap& map, const std::vector<WindowView>& window,
                           Rasterizer& rasterizer, const MappingConfig& config,
-                          double scene_radius, uint64_t seed, int frame_index) {
+                          double scene_radius, uint64_t seed, int frame_index,
+                          SemanticTrainer* semantics) {
   const auto t0 = std::chrono::steady_clock::now();
   MappingStats stats;
   if (window.empty() || map.empty()) return stats;
   MapOptimizer adam(map);
   Random pick(seed, uint64_t(frame_index), Random::kMappingFrames);
   RasterSettings settings;
-  settings.render_semantics = false;  // the semantic loss comes with the semantic modes
+  settings.render_semantics = semantics && map.semantic_dims() > 0;
 
   for (int it = 0; it < config.iterations; ++it) {
     const WindowView& view = window[pick.below(window.size())];
@@ -93,6 +94,12 @@ MappingStats optimize_map(GaussianMap& map, const std::vector<WindowView>& windo
     for (float& v : grad.depth.data) v *= float(config.depth_weight);
     for (float& v : grad.color.data) v *= float(config.color_weight);
     stats.final_loss = config.depth_weight * depth_loss + config.color_weight * color_loss;
+    if (settings.render_semantics && !view.labels.empty()) {
+      const SemanticLossValue sem = semantics->mapping_iteration(
+          it, r.semantics, view.labels, config.semantic_weight, &grad.semantics);
+      stats.semantic_loss = sem.total;
+      stats.final_loss += sem.total;
+    }
 
     const MapGradients g = rasterizer.backward(map, view.camera, settings, r, grad);
     adam.step(map, g, config);
