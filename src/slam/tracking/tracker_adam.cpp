@@ -28,6 +28,8 @@ class AdamTracker final : public PoseOptimizer {
     TrackingResult result;
     result.world_to_camera = initial;
     double best = std::numeric_limits<double>::infinity();
+    size_t initial_masked = 0;
+    constexpr double kMinCoverage = 0.9;
     Vec6 m = Vec6::Zero(), v = Vec6::Zero();
     const double b1 = 0.9, b2 = 0.999, eps = 1e-8;
     Vec6 lr;
@@ -41,9 +43,16 @@ class AdamTracker final : public PoseOptimizer {
       const bool last = it == config.iterations;
       const TrackingLoss loss = tracking_loss(render, frame, config, last ? nullptr : &grad);
       if (it == 0) result.initial_loss = loss.value;
-      // Keep the lowest loss among poses whose mask is not empty.
-      if (loss.masked_pixels > 0 && loss.value < best) {
-        best = loss.value;
+      if (it == 0) initial_masked = loss.masked_pixels;
+      // Keep the pose with the lowest loss per masked pixel among those that still see most
+      // of what the start pose saw. The summed loss the gradient follows also drops when the
+      // mask shrinks (a pose looking past the map's edge explains fewer pixels), which let
+      // tracks run away along the velocity on long sequences; comparing per pixel, at a
+      // comparable coverage, does not reward that.
+      const double per_pixel = loss.masked_pixels ? loss.value / double(loss.masked_pixels) : 0.0;
+      const bool comparable = double(loss.masked_pixels) >= kMinCoverage * double(initial_masked);
+      if (loss.masked_pixels > 0 && comparable && per_pixel < best) {
+        best = per_pixel;
         result.world_to_camera = camera.world_to_camera;
         result.final_loss = loss.value;
         result.masked_pixels = loss.masked_pixels;
