@@ -22,6 +22,7 @@ find_package(Ceres REQUIRED)
 
 add_subdirectory(src)
 add_subdirectory(apps)
+add_subdirectory(python/bindings)  # hierslam._core, when pybind11 is found (HIERSLAM_BUILD_PYTHON)
 
 if(HIERSLAM_BUILD_TESTS)
   enable_testing()

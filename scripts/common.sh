@@ -9,7 +9,7 @@ BUILD_DIR="${HIERSLAM_BUILD_DIR:-$HIERSLAM_ROOT/build}"
 HIERSLAM_PACKAGES=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libopencv-dev nlohmann-json3-dev libgtest-dev libgmock-dev libceres-dev
-  python3 python3-pytest wordnet-base
+  python3 python3-pytest wordnet-base python3-dev pybind11-dev python3-numpy python3-venv python3-pip
 )
 
 install_missing_packages() {

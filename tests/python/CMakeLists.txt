@@ -14,3 +14,22 @@ if(Python3_Interpreter_FOUND)
 else()
   message(STATUS "Python3 interpreter not found: python.tree_builder test not added")
 endif()
+
+# The bindings' pytest suite (python/bindings/tests) against the extension built in this tree
+# (target hierslam_python: <build>/python/hierslam), run by the interpreter it was built for.
+# Includes one test that pip-installs ./python into a fresh venv (a few minutes the first time;
+# its scikit-build-core build folder is kept in <build>/pip-build so later runs relink only);
+# HIERSLAM_SKIP_INSTALL_TEST=1 in the environment skips it.
+get_property(HIERSLAM_PYTHON_EXECUTABLE GLOBAL PROPERTY HIERSLAM_PYTHON_EXECUTABLE)
+get_property(HIERSLAM_PYTHON_MODULE_DIR GLOBAL PROPERTY HIERSLAM_PYTHON_MODULE_DIR)
+if(TARGET hierslam_python)
+  add_test(NAME python.bindings
+           COMMAND ${HIERSLAM_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${HIERSLAM_PY_DIR}/bindings/tests
+           WORKING_DIRECTORY ${HIERSLAM_PY_DIR})
+  set_tests_properties(python.bindings PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${HIERSLAM_PYTHON_MODULE_DIR};PYTHONDONTWRITEBYTECODE=1;HIERSLAM_PIP_BUILD_DIR=${CMAKE_BINARY_DIR}/pip-build"
+    TIMEOUT 1500)
+else()
+  message(STATUS "hierslam_python not built: python.bindings test not added")
+endif()

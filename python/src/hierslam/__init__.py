@@ -1,0 +1,108 @@
+"""hierslam from Python: the C++ engine's rasterizer and gradients, Gaussian maps, dataset
+readers, the synthetic scene and whole SLAM runs (issue 6; FORMATS.md "Python").
+
+    import numpy as np, hierslam
+    out = hierslam.render(means, log_radii, colors, opacity_logits,
+                          intrinsics=(fx, fy, cx, cy), width=W, height=H,
+                          world_to_camera=np.eye(4))
+    out["color"]          # (H, W, 3) float32
+
+    ds = hierslam.open_dataset("replica", "data/synth", "room0", downscale=0.5)
+    slam = hierslam.Slam(hierslam.load_config("configs/replica.json"), ds.intrinsics, len(ds))
+    slam.run(ds)          # or: for frame in ds: slam.step(frame)
+    slam.trajectory, slam.gaussian_map, slam.metrics()
+
+Every failure of the library raises hierslam.Error (a RuntimeError) with the C++ message;
+wrong array shapes raise ValueError and wrong dtypes TypeError, naming the argument.
+
+The class-hierarchy builder is the separate package ``hierslam_tree`` of the same
+distribution (command ``hierslam-tree``); it does not need this extension.
+"""
+from __future__ import annotations
+
+import json as _json
+import os as _os
+import tempfile as _tempfile
+from typing import Any, Mapping, Union
+
+try:
+    from . import _core
+except ImportError as _e:  # pragma: no cover - the message is the point
+    raise ImportError(
+        "hierslam: the compiled extension hierslam._core is missing or does not load "
+        f"({_e}). Install the package with `pip install ./python` from the repository, or build "
+        "the CMake target hierslam_python and put <build>/python on PYTHONPATH."
+    ) from _e
+
+from ._core import (  # noqa: F401  (re-exported)
+    AteResult,
+    ClassInfo,
+    Dataset,
+    Error,
+    Frame,
+    FrameReport,
+    GaussianMap,
+    Intrinsics,
+    MappingConfig,
+    RunMetrics,
+    Slam,
+    SlamConfig,
+    StampedPose,
+    SynthScene,
+    SynthView,
+    TrackingConfig,
+    TrackingResult,
+    Tree,
+    TreeClass,
+    TreeNode,
+    builtin_replica_classes,
+    compute_ate,
+    depth_l1,
+    load_map_ply,
+    load_slam_config,
+    open_dataset,
+    predict_constant_velocity,
+    psnr,
+    read_class_list,
+    read_tum_trajectory,
+    render,
+    render_backward,
+    run_slam,
+    save_color_png,
+    save_depth_png,
+    save_map_ply,
+    save_panel_png,
+    se3_exp,
+    se3_inverse,
+    se3_left_update,
+    se3_log,
+    ssim,
+    write_synth_sequence,
+    write_tum_trajectory,
+)
+
+__version__ = "0.1.0"
+
+
+def load_config(source: Union[str, "_os.PathLike[str]", Mapping[str, Any]]) -> SlamConfig:
+    """Read a SLAM config: a path to a config JSON (see configs/), or a dict of the same shape
+    (e.g. ``{"tracking": {"iterations": 20}, "mapping": {"map_every": 2}}``).
+
+    Keys not given keep the defaults; an unknown key, a value of the wrong type or out of
+    range raises hierslam.Error naming the key (and the file).
+    """
+    if isinstance(source, Mapping):
+        fd, path = _tempfile.mkstemp(prefix="hierslam-config-", suffix=".json")
+        try:
+            with _os.fdopen(fd, "w", encoding="utf-8") as f:
+                _json.dump(dict(source), f)
+            config = _core.load_slam_config(path)
+        finally:
+            _os.unlink(path)
+        config.source = ""
+        return config
+    return _core.load_slam_config(_os.fspath(source))
+
+
+__all__ = [name for name in dir() if not name.startswith("_")
+           and name not in ("annotations", "Any", "Mapping", "Union")]

@@ -1,0 +1,57 @@
+"""Type stubs of the hierslam package (the extension hierslam._core re-exported, plus load_config)."""
+from __future__ import annotations
+
+import os
+from typing import Any, Mapping, Union
+
+from ._core import (
+    AteResult as AteResult,
+    ClassInfo as ClassInfo,
+    Dataset as Dataset,
+    Error as Error,
+    Frame as Frame,
+    FrameReport as FrameReport,
+    GaussianMap as GaussianMap,
+    Intrinsics as Intrinsics,
+    MappingConfig as MappingConfig,
+    RunMetrics as RunMetrics,
+    Slam as Slam,
+    SlamConfig as SlamConfig,
+    StampedPose as StampedPose,
+    SynthScene as SynthScene,
+    SynthView as SynthView,
+    TrackingConfig as TrackingConfig,
+    TrackingResult as TrackingResult,
+    Tree as Tree,
+    TreeClass as TreeClass,
+    TreeNode as TreeNode,
+    builtin_replica_classes as builtin_replica_classes,
+    compute_ate as compute_ate,
+    depth_l1 as depth_l1,
+    load_map_ply as load_map_ply,
+    load_slam_config as load_slam_config,
+    open_dataset as open_dataset,
+    predict_constant_velocity as predict_constant_velocity,
+    psnr as psnr,
+    read_class_list as read_class_list,
+    read_tum_trajectory as read_tum_trajectory,
+    render as render,
+    render_backward as render_backward,
+    run_slam as run_slam,
+    save_color_png as save_color_png,
+    save_depth_png as save_depth_png,
+    save_map_ply as save_map_ply,
+    save_panel_png as save_panel_png,
+    se3_exp as se3_exp,
+    se3_inverse as se3_inverse,
+    se3_left_update as se3_left_update,
+    se3_log as se3_log,
+    ssim as ssim,
+    write_synth_sequence as write_synth_sequence,
+    write_tum_trajectory as write_tum_trajectory,
+)
+
+__version__: str
+
+def load_config(source: Union[str, os.PathLike[str], Mapping[str, Any]]) -> SlamConfig:
+    """Read a SLAM config from a JSON path or a dict of the same shape."""
