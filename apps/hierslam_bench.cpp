@@ -17,16 +17,12 @@
 #include <hierslam/synth.h>
 
 #include "common/cli.h"
+#include "common/util.h"
 
 using namespace hierslam;
 
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;
@@ -129,7 +125,7 @@ int main(int argc, char** argv) {
         bblend_ms.push_back(g.blend_ms);
         bproject_ms.push_back(g.project_ms);
       }
-      const double f = median(fwd_ms);
+      const double f = cli::median(fwd_ms);
       std::printf(
           "{\"backend\": \"%s\", \"threads\": %d, \"gaussians\": %zu, \"pixels\": %d, "
           "\"semantic_dims\": %d, \"intersections\": %zu, \"pairs\": %zu, \"forward_ms\": %.3f, "
@@ -137,8 +133,8 @@ int main(int argc, char** argv) {
           "\"blend_ms\": %.3f, \"backward_blend_ms\": %.3f, \"backward_project_ms\": %.3f, "
           "\"repeat\": %d}\n",
           backend.c_str(), threads, map.size(), W * H, map.semantic_dims(), stats.intersections,
-          stats.pairs, f, median(bwd_ms), double(stats.pairs) / (f / 1000.0), median(project_ms),
-          median(sort_ms), median(blend_ms), median(bblend_ms), median(bproject_ms), repeat);
+          stats.pairs, f, cli::median(bwd_ms), double(stats.pairs) / (f / 1000.0), cli::median(project_ms),
+          cli::median(sort_ms), cli::median(blend_ms), cli::median(bblend_ms), cli::median(bproject_ms), repeat);
       std::fflush(stdout);
     }
   } catch (const std::exception& e) {

@@ -22,6 +22,7 @@
 #include <hierslam/visualization.h>
 
 #include "common/cli.h"
+#include "common/util.h"
 #include "common/progress.h"
 
 using namespace hierslam;
@@ -29,18 +30,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string timestamp_now() {
-  char buf[32];
-  const std::time_t t = std::time(nullptr);
-  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", std::localtime(&t));
-  return buf;
-}
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
 
 }  // namespace
 
@@ -61,7 +51,7 @@ int main(int argc, char** argv) {
   const std::string kind = args.get("--dataset"), seq = args.get("--seq");
   const std::string root = args.has("--data-root") ? args.get("--data-root") : "data/" + kind;
   const std::string out = args.has("--out") ? args.get("--out")
-                                            : "runs/render-" + kind + "-" + seq + "-" + timestamp_now();
+                                            : "runs/render-" + kind + "-" + seq + "-" + cli::timestamp_now();
   DatasetOptions opts;
   opts.max_frames = int(args.get_int("--max-frames"));
   opts.stride = int(args.get_int("--stride"));
@@ -140,7 +130,7 @@ int main(int argc, char** argv) {
                 mean(std::vector<double>(psnrs.begin() + std::min<size_t>(1, psnrs.size()), psnrs.end())));
     std::printf("%-28s %.2f dB\n", "PSNR frame 0", psnrs.empty() ? 0.0 : psnrs.front());
     std::printf("%-28s %.3f cm\n", "depth L1 mean", 100 * mean(depth_l1s));
-    std::printf("%-28s %.1f ms (%.0f FPS)\n", "render median", median(render_ms), 1000.0 / median(render_ms));
+    std::printf("%-28s %.1f ms (%.0f FPS)\n", "render median", cli::median(render_ms), 1000.0 / cli::median(render_ms));
     std::printf("%-28s %s\n", "written", out.c_str());
   } catch (const std::exception& e) {
     std::cerr << "hierslam_render: " << e.what() << "\n";

@@ -14,6 +14,7 @@
 #include <hierslam/run.h>
 
 #include "common/cli.h"
+#include "common/util.h"
 #include "common/progress.h"
 
 using namespace hierslam;
@@ -24,12 +25,6 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-std::string timestamp_now() {
-  char buf[32];
-  const std::time_t t = std::time(nullptr);
-  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", std::localtime(&t));
-  return buf;
-}
 
 void print_metrics(const RunMetrics& m) {
   const auto row = [&](const char* label, const char* key, const char* unit, const char* fmt = "%.3f") {
@@ -123,7 +118,7 @@ int main(int argc, char** argv) {
       throw Error("--backend " + options.backend + " is not available in this build (available: cpu, auto)");
     if (!options.resume)
       options.out_dir = args.has("--out") ? args.get("--out")
-                                          : "runs/" + kind + "-" + seq + "-" + timestamp_now();
+                                          : "runs/" + kind + "-" + seq + "-" + cli::timestamp_now();
 
     const SlamConfig config = load_slam_config(config_path);
     DatasetOptions dopts;
