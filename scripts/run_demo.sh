@@ -3,9 +3,9 @@
 # build/ in Release, generates a demo sequence and runs SLAM on it (fast CPU profile), then
 # prints the metrics table. Usage: scripts/run_demo.sh [frames] [width] [height]
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
-FRAMES="${1:-200}"
-WIDTH="${2:-320}"
-HEIGHT="${3:-180}"
+FRAMES="${1:-150}"
+WIDTH="${2:-640}"
+HEIGHT="${3:-360}"
 
 install_missing_packages
 configure_and_build
