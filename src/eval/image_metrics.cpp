@@ -2,6 +2,8 @@
 #include <hierslam/error.h>
 #include <hierslam/evaluation.h>
 
+#include "core/image_checks.h"
+
 #include <cmath>
 #include <limits>
 #include <string>
@@ -10,18 +12,13 @@ namespace hierslam {
 
 namespace {
 
-std::string shape(const ImageF& im) {
-  return std::to_string(im.width) + "x" + std::to_string(im.height) + "x" +
-         std::to_string(im.channels);
-}
-
 bool valid_depth(float d) { return std::isfinite(d) && d > 0; }
 
 }  // namespace
 
 void zero_invalid_depth(ImageF& image, const ImageF& depth) {
   if (depth.width != image.width || depth.height != image.height || depth.channels != 1)
-    throw Error("zero_invalid_depth: depth is " + shape(depth) + ", image " + shape(image) +
+    throw Error("zero_invalid_depth: depth is " + shape_text(depth) + ", image " + shape_text(image) +
                 " (expected depth " + std::to_string(image.width) + "x" +
                 std::to_string(image.height) + "x1)");
   for (size_t p = 0; p < image.pixels(); ++p)
@@ -30,9 +27,7 @@ void zero_invalid_depth(ImageF& image, const ImageF& depth) {
 }
 
 double psnr(const ImageF& a, const ImageF& b) {
-  if (a.width != b.width || a.height != b.height || a.channels != b.channels || a.empty())
-    throw Error("psnr: the images must be non-empty and of one shape, got " + shape(a) +
-                " and " + shape(b));
+  require_same_shape(a, b, "psnr");
   double sum_sq = 0;
   for (size_t i = 0; i < a.data.size(); ++i) {
     const double d = double(a.data[i]) - double(b.data[i]);
@@ -46,8 +41,8 @@ double psnr(const ImageF& a, const ImageF& b) {
 double depth_l1(const ImageF& rendered, const ImageF& observed) {
   if (rendered.width != observed.width || rendered.height != observed.height ||
       rendered.channels != 1 || observed.channels != 1)
-    throw Error("depth_l1: depths must be W x H x 1 of one size, got " + shape(rendered) +
-                " and " + shape(observed));
+    throw Error("depth_l1: depths must be W x H x 1 of one size, got " + shape_text(rendered) +
+                " and " + shape_text(observed));
   double sum = 0;
   size_t count = 0;
   for (size_t p = 0; p < rendered.data.size(); ++p) {

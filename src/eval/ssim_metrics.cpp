@@ -11,6 +11,8 @@
 #include <hierslam/error.h>
 #include <hierslam/evaluation.h>
 
+#include "core/image_checks.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -149,18 +151,10 @@ Plane channel(const ImageF& im, int c) {
   return p;
 }
 
-void check_pair(const ImageF& a, const ImageF& b, const char* who) {
-  if (a.width != b.width || a.height != b.height || a.channels != b.channels || a.empty())
-    throw Error(std::string(who) + ": the images must be non-empty and of one shape, got " +
-                std::to_string(a.width) + "x" + std::to_string(a.height) + "x" +
-                std::to_string(a.channels) + " and " + std::to_string(b.width) + "x" +
-                std::to_string(b.height) + "x" + std::to_string(b.channels));
-}
-
 }  // namespace
 
 double ssim(const ImageF& a, const ImageF& b) {
-  check_pair(a, b, "ssim");
+  require_same_shape(a, b, "ssim");
   double sum = 0;
   for (int c = 0; c < a.channels; ++c)
     sum += ssim_terms(channel(a, c), channel(b, c), Window::kSame).ssim;
@@ -168,7 +162,7 @@ double ssim(const ImageF& a, const ImageF& b) {
 }
 
 double ms_ssim(const ImageF& a, const ImageF& b) {
-  check_pair(a, b, "ms_ssim");
+  require_same_shape(a, b, "ms_ssim");
   static constexpr std::array<double, 5> kWeights = {0.0448, 0.2856, 0.3001, 0.2363, 0.1333};
   const int smaller_side = std::min(a.width, a.height);
   if (smaller_side <= 10)

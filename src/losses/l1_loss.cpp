@@ -2,26 +2,16 @@
 #include <hierslam/error.h>
 #include <hierslam/losses.h>
 
+#include "core/image_checks.h"
+
 #include <string>
 #include <vector>
 
 namespace hierslam {
 
-namespace {
-
-void check_same_shape(const ImageF& a, const ImageF& b, const char* who) {
-  if (a.width != b.width || a.height != b.height || a.channels != b.channels || a.empty())
-    throw Error(std::string(who) + ": the images must be non-empty and of one shape, got " +
-                std::to_string(a.width) + "x" + std::to_string(a.height) + "x" +
-                std::to_string(a.channels) + " and " + std::to_string(b.width) + "x" +
-                std::to_string(b.height) + "x" + std::to_string(b.channels));
-}
-
-}  // namespace
-
 double l1_loss(const ImageF& a, const ImageF& b, Reduction reduction,
                const PixelWeights& weights, ImageF* grad_a) {
-  check_same_shape(a, b, "l1_loss");
+  require_same_shape(a, b, "l1_loss");
   weights.check(a.width, a.height, "l1_loss");
   const int W = a.width, H = a.height, C = a.channels;
 

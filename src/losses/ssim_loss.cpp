@@ -21,6 +21,8 @@
 #include <hierslam/error.h>
 #include <hierslam/losses.h>
 
+#include "core/image_checks.h"
+
 #include <string>
 #include <vector>
 
@@ -38,12 +40,7 @@ constexpr double kC2 = 0.03 * 0.03;
 double mean_ssim(const ImageF& x_image, const ImageF& y_image, const PixelWeights& weights,
                  ImageF* grad_x) {
   using losses_detail::gaussian_filter_same;
-  if (x_image.width != y_image.width || x_image.height != y_image.height ||
-      x_image.channels != y_image.channels || x_image.empty())
-    throw Error("mean_ssim: the images must be non-empty and of one shape, got " +
-                std::to_string(x_image.width) + "x" + std::to_string(x_image.height) + "x" +
-                std::to_string(x_image.channels) + " and " + std::to_string(y_image.width) +
-                "x" + std::to_string(y_image.height) + "x" + std::to_string(y_image.channels));
+  require_same_shape(x_image, y_image, "mean_ssim");
   weights.check(x_image.width, x_image.height, "mean_ssim");
   const int W = x_image.width, H = x_image.height, C = x_image.channels;
   const size_t n = static_cast<size_t>(W) * H;
