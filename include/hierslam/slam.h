@@ -109,8 +109,24 @@ class SlamSystem {
   /// The semantic trainer (tree and F), or null without semantics.
   const SemanticTrainer* semantics() const;
 
-  /// Tracks frame `frame.index` (which must be the next one), then maps when it is due.
+  /// Tracks frame `frame.index` (which must be the next one), then maps when it is due:
+  /// track(frame), then map_step() at frame 0 and every t with (t + 1) % map_every == 0.
   FrameReport process(const Frame& frame);
+
+  /// The tracking half of process(): estimates the pose of frame `frame.index` (which must be
+  /// the next one; frame 0 is anchored at its ground truth and seeds the map), appends it to the
+  /// trajectory and keeps the frame as a keyframe when one is due. The frame is kept (a copy)
+  /// as the one map_step() optimises. Runs no mapping step, whether due or not.
+  FrameReport track(const Frame& frame);
+  /// The mapping half of process(), run now on the last tracked frame at its estimated pose:
+  /// densification (not at frame 0) and the optimisation over the window of overlapping
+  /// keyframes, with first_frame_iterations at frame 0. May be called whenever the caller
+  /// chooses (also twice; each call densifies and optimises again). The report holds the
+  /// mapping fields. Throws when no frame has been tracked since construction or
+  /// load_checkpoint (a checkpoint does not hold the last frame's images).
+  FrameReport map_step();
+  /// Whether a mapping step is due after frame `t` (frame 0 and (t + 1) % map_every == 0).
+  bool mapping_due(int t) const;
 
   const GaussianMap& map() const;
   /// World-to-camera estimates of the frames processed so far.

@@ -29,12 +29,38 @@ struct PySlam {
          const std::string& backend)
       : system(std::make_unique<SlamSystem>(config, k, make_backend(backend), num_frames, semantic_dims)) {}
 
-  FrameReport step(const Frame& frame) {
+  FrameReport step(const Frame& frame) { return timed_frame(frame, true); }
+  FrameReport track(const Frame& frame) { return timed_frame(frame, false); }
+
+  /// A mapping step on the last tracked frame; its fields are merged into that frame's report.
+  FrameReport map() {
+    const auto t0 = std::chrono::steady_clock::now();
+    FrameReport m;
+    {
+      py::gil_scoped_release release;
+      m = system->map_step();
+    }
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!reports.empty() && reports.back().index == m.index) {
+      FrameReport& r = reports.back();
+      r.mapped = true;
+      r.mapping_iterations += m.mapping_iterations;
+      r.gaussians_added += m.gaussians_added;
+      r.gaussians_pruned += m.gaussians_pruned;
+      r.mapping_seconds += m.mapping_seconds;
+      r.mapping_final_loss = m.mapping_final_loss;
+      r.mapping_semantic_loss = m.mapping_semantic_loss;
+    }
+    return m;
+  }
+
+ private:
+  FrameReport timed_frame(const Frame& frame, bool map_when_due) {
     const auto t0 = std::chrono::steady_clock::now();
     FrameReport r;
     {
       py::gil_scoped_release release;
-      r = system->process(frame);
+      r = map_when_due ? system->process(frame) : system->track(frame);
     }
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ground_truth.push_back(frame.gt_camera_to_world);
@@ -106,9 +132,18 @@ map_every-th frame (the C++ SlamSystem).
     slam.trajectory   # (N, 4, 4) world-to-camera estimates
     slam.metrics()    # ATE against the frames' ground truth, map size, ...
 
-step(frame) is the supported streaming call: it tracks the frame and runs the mapping step
-when one is due, as SlamSystem::process does (the C++ API has no separate mapping call).
-track(frame) only evaluates tracking against the current map and changes nothing.
+step(frame) tracks the frame and runs the mapping step when one is due (frame 0 and every t
+with (t + 1) % map_every == 0), as SlamSystem::process does. The two halves can be called on
+their own: track(frame) estimates the pose of the next frame and appends it to the trajectory
+(and to the keyframes when one is due) without mapping; map() runs a mapping step now on the
+last tracked frame, due or not:
+
+    for frame in dataset:
+        slam.track(frame)
+        if slam.mapping_due(frame.index):
+            slam.map()          # the same result as slam.step(frame), bit for bit
+
+localize(frame) tracks a frame against the current map and changes nothing.
 
 Keyframes are frame 0, every t with (t + 1) % keyframe_every == 0, and the second-to-last
 frame. Only a system that knows num_frames can tell which frame is the second-to-last one:
@@ -223,11 +258,22 @@ void init_slam(py::module_& m) {
       .def("step", &PySlam::step, py::arg("frame"),
            "Track `frame` (its index must be the next one: frames_processed) and map when due. "
            "Returns a FrameReport.")
-      .def("track",
+      .def("track", &PySlam::track, py::arg("frame"),
+           "Track `frame` (its index must be the next one: frames_processed) without mapping: "
+           "its pose estimate joins the trajectory, and it becomes a keyframe when one is due. "
+           "Frame 0 is anchored at its ground truth and seeds the map. Returns a FrameReport.")
+      .def("map", &PySlam::map,
+           "Run a mapping step now on the last tracked frame (densify, then optimise the map over "
+           "the window of overlapping keyframes), whether due or not. Returns a FrameReport with "
+           "the mapping fields; they are also added to that frame's entry in `reports`. Raises "
+           "RuntimeError when no frame was tracked since construction or load_checkpoint.")
+      .def("mapping_due", [](const PySlam& s, int t) { return s.system->mapping_due(t); }, py::arg("index"),
+           "Whether step() maps after frame `index` (frame 0 and (index + 1) % map_every == 0).")
+      .def("localize",
            [](PySlam& s, const Frame& frame, const py::handle& initial) {
              const auto& traj = s.system->trajectory();
              Mat4 init = Mat4::Identity();
-             if (!initial.is_none()) init = pose_from(initial, "Slam.track: initial_world_to_camera");
+             if (!initial.is_none()) init = pose_from(initial, "Slam.localize: initial_world_to_camera");
              else if (traj.size() >= 2) init = predict_constant_velocity(traj[traj.size() - 2], traj.back());
              else if (traj.size() == 1) init = traj.back();
              else if (frame.gt_camera_to_world) init = se3_inverse(*frame.gt_camera_to_world);

@@ -210,6 +210,8 @@ void SlamSystem::load_checkpoint(const std::string& path) {
   std::copy(opacity.begin(), opacity.end(), s.map.opacity_logits());
   std::copy(semantics.begin(), semantics.end(), s.map.semantics());
   s.keyframes = std::move(keyframes);
+  s.last_frame.reset();  // map_step() needs a newly tracked frame after a restore
+  s.last_frame_is_keyframe = false;
   if (has_semantics) {
     s.semantics->head().parameters() = std::move(head_params);
     s.semantics->head().restore_optimizer_state(std::move(head_adam));

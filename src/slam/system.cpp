@@ -1,7 +1,7 @@
 // The SLAM loop (slam.h): frame 0 seeds the map at its ground-truth pose; every later frame is
-// tracked from a constant-velocity guess; a mapping step (densify, then optimise over a window
-// of overlapping keyframes) runs at frame 0 and every t with (t + 1) % map_every == 0;
-// keyframes are added after mapping.
+// tracked from a constant-velocity guess (track); a mapping step (densify, then optimise over a
+// window of overlapping keyframes: map_step) runs at frame 0 and every t with (t + 1) % map_every
+// == 0. process() is the two in that order.
 #include <hierslam/error.h>
 #include <hierslam/map_init.h>
 #include <hierslam/slam.h>
@@ -60,15 +60,32 @@ size_t SlamSystem::keyframe_bytes() const {
   return b;
 }
 
+bool SlamSystem::mapping_due(int t) const { return t == 0 || (t + 1) % impl_->config.mapping.map_every == 0; }
+
 FrameReport SlamSystem::process(const Frame& frame) {
+  FrameReport report = track(frame);
+  if (mapping_due(report.index)) {
+    const FrameReport mapped = map_step();
+    report.mapped = mapped.mapped;
+    report.mapping_iterations = mapped.mapping_iterations;
+    report.gaussians_added = mapped.gaussians_added;
+    report.gaussians_pruned = mapped.gaussians_pruned;
+    report.mapping_seconds = mapped.mapping_seconds;
+    report.mapping_final_loss = mapped.mapping_final_loss;
+    report.mapping_semantic_loss = mapped.mapping_semantic_loss;
+  }
+  return report;
+}
+
+FrameReport SlamSystem::track(const Frame& frame) {
   Impl& s = *impl_;
   const SlamConfig& cfg = s.config;
   const int t = int(s.trajectory.size());
   if (frame.index != t)
-    throw Error("SlamSystem::process: expected frame " + std::to_string(t) + ", got frame " +
+    throw Error("SlamSystem: expected frame " + std::to_string(t) + ", got frame " +
                 std::to_string(frame.index) + " (frames must come in order)");
   if (frame.intrinsics.width != s.intrinsics.width || frame.intrinsics.height != s.intrinsics.height)
-    throw Error("SlamSystem::process: frame " + std::to_string(t) + " is " +
+    throw Error("SlamSystem: frame " + std::to_string(t) + " is " +
                 std::to_string(frame.intrinsics.width) + "x" + std::to_string(frame.intrinsics.height) +
                 ", the system was made for " + std::to_string(s.intrinsics.width) + "x" +
                 std::to_string(s.intrinsics.height));
@@ -112,46 +129,9 @@ FrameReport SlamSystem::process(const Frame& frame) {
   }
   s.trajectory.push_back(pose);
 
-  const MappingConfig& mc = cfg.mapping;
-  if (t == 0 || (t + 1) % mc.map_every == 0) {
-    if (t > 0) {
-      const uint64_t seed = Random(cfg.seed, uint64_t(t), Random::kEmbeddings).seed();
-      report.gaussians_added = slam::densify(s.map, frame, pose, *s.rasterizer, mc, seed);
-    }
-    // The window: up to window - 2 overlapping keyframes at random, the last keyframe, and
-    // the current frame.
-    std::vector<slam::WindowView> window;
-    std::vector<size_t> candidates;
-    if (!s.keyframes.empty()) {
-      std::vector<Keyframe> older(s.keyframes.begin(), s.keyframes.end() - 1);
-      candidates = slam::overlapping_keyframes(older, frame, pose, mc.overlap_pixels,
-                                               mc.overlap_border, cfg.seed);
-      Random choose(cfg.seed, uint64_t(t), Random::kWindowChoice);
-      for (size_t i = 0; i + 1 < candidates.size(); ++i)  // Fisher-Yates: a random subset
-        std::swap(candidates[i], candidates[i + choose.below(candidates.size() - i)]);
-      candidates.resize(std::min(candidates.size(), size_t(std::max(0, mc.window - 2))));
-      candidates.push_back(s.keyframes.size() - 1);
-    }
-    for (size_t k : candidates) {
-      const Keyframe& kf = s.keyframes[k];
-      window.push_back({kf.color_image(), kf.depth_image(), Camera{kf.intrinsics, kf.world_to_camera},
-                        kf.label_image()});
-    }
-    window.push_back({frame.color, frame.depth, Camera{frame.intrinsics, pose},
-                      s.semantics ? frame.labels : ImageI32()});
-    MappingConfig step = mc;
-    if (t == 0) step.iterations = mc.first_frame_iterations;
-    const slam::MappingStats ms =
-        slam::optimize_map(s.map, window, *s.rasterizer, step, s.scene_radius, cfg.seed, t,
-                           s.semantics.get());
-    report.mapped = true;
-    report.mapping_iterations = ms.iterations;
-    report.gaussians_pruned = ms.pruned;
-    report.mapping_seconds = ms.seconds;
-    report.mapping_final_loss = ms.final_loss;
-    report.mapping_semantic_loss = ms.semantic_loss;
-  }
-
+  // Keyframes: frame 0, every keyframe_every-th frame and the second-to-last frame, when they
+  // have depth. map_step() leaves this frame out of the keyframes it chooses from: it is in the
+  // window as the current frame.
   bool has_depth = false;
   for (float d : frame.depth.data)
     if (d > 0.f) {
@@ -159,10 +139,66 @@ FrameReport SlamSystem::process(const Frame& frame) {
       break;
     }
   const bool second_to_last = s.num_frames >= 2 && size_t(t) == s.num_frames - 2;
-  if (has_depth && (t == 0 || (t + 1) % mc.keyframe_every == 0 || second_to_last)) {
+  s.last_frame_is_keyframe =
+      has_depth && (t == 0 || (t + 1) % cfg.mapping.keyframe_every == 0 || second_to_last);
+  if (s.last_frame_is_keyframe) {
     s.keyframes.push_back(Keyframe::from_frame(frame, pose, s.semantics != nullptr));
     report.keyframe = true;
   }
+  s.last_frame = frame;
+  return report;
+}
+
+FrameReport SlamSystem::map_step() {
+  Impl& s = *impl_;
+  if (!s.last_frame)
+    throw Error(s.trajectory.empty()
+                    ? "SlamSystem::map_step: no frame tracked yet (track a frame first)"
+                    : "SlamSystem::map_step: no frame tracked since the checkpoint was loaded (a checkpoint "
+                      "does not hold the last frame's images; track the next frame first)");
+  const Frame& frame = *s.last_frame;
+  const SlamConfig& cfg = s.config;
+  const MappingConfig& mc = cfg.mapping;
+  const int t = frame.index;
+  const Mat4& pose = s.trajectory[size_t(t)];
+  FrameReport report;
+  report.index = t;
+  if (t > 0) {
+    const uint64_t seed = Random(cfg.seed, uint64_t(t), Random::kEmbeddings).seed();
+    report.gaussians_added = slam::densify(s.map, frame, pose, *s.rasterizer, mc, seed);
+  }
+  // The window: up to window - 2 overlapping keyframes at random, the last keyframe before
+  // this frame, and the current frame.
+  const size_t earlier = s.keyframes.size() - (s.last_frame_is_keyframe ? 1 : 0);
+  std::vector<slam::WindowView> window;
+  std::vector<size_t> candidates;
+  if (earlier > 0) {
+    std::vector<Keyframe> older(s.keyframes.begin(), s.keyframes.begin() + long(earlier) - 1);
+    candidates = slam::overlapping_keyframes(older, frame, pose, mc.overlap_pixels,
+                                             mc.overlap_border, cfg.seed);
+    Random choose(cfg.seed, uint64_t(t), Random::kWindowChoice);
+    for (size_t i = 0; i + 1 < candidates.size(); ++i)  // Fisher-Yates: a random subset
+      std::swap(candidates[i], candidates[i + choose.below(candidates.size() - i)]);
+    candidates.resize(std::min(candidates.size(), size_t(std::max(0, mc.window - 2))));
+    candidates.push_back(earlier - 1);
+  }
+  for (size_t k : candidates) {
+    const Keyframe& kf = s.keyframes[k];
+    window.push_back({kf.color_image(), kf.depth_image(), Camera{kf.intrinsics, kf.world_to_camera},
+                      kf.label_image()});
+  }
+  window.push_back({frame.color, frame.depth, Camera{frame.intrinsics, pose},
+                    s.semantics ? frame.labels : ImageI32()});
+  MappingConfig step = mc;
+  if (t == 0) step.iterations = mc.first_frame_iterations;
+  const slam::MappingStats ms = slam::optimize_map(s.map, window, *s.rasterizer, step, s.scene_radius,
+                                                   cfg.seed, t, s.semantics.get());
+  report.mapped = true;
+  report.mapping_iterations = ms.iterations;
+  report.gaussians_pruned = ms.pruned;
+  report.mapping_seconds = ms.seconds;
+  report.mapping_final_loss = ms.final_loss;
+  report.mapping_semantic_loss = ms.semantic_loss;
   return report;
 }
 

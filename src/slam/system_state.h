@@ -1,6 +1,7 @@
 #pragma once
 // The state of a SlamSystem (shared by system.cpp and checkpoint.cpp).
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include <hierslam/slam.h>
@@ -21,6 +22,9 @@ struct SlamSystem::Impl {
   double scene_radius = 0;                // max depth of frame 0 / 3
   double last_loss_per_pixel = 0;         // for the loss-jump test
   std::unique_ptr<SemanticTrainer> semantics;  // null without semantics
+  // The last tracked frame, kept for map_step(); not in checkpoints (its images would double them).
+  std::optional<Frame> last_frame;
+  bool last_frame_is_keyframe = false;  // track() added it as the newest keyframe
 };
 
 }  // namespace hierslam

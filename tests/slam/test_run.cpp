@@ -1,6 +1,7 @@
 // A short generated sequence end to end: ATE, outputs, resume bit for bit, bad configs.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -130,6 +131,51 @@ TEST(SlamRun, RejectsFramesOutOfOrderAndWrongSize) {
   Frame f = dataset->load(0);
   f.intrinsics = f.intrinsics.scaled(0.5);
   EXPECT_THROW(slam.process(f), Error);
+}
+
+TEST(SlamRun, TrackAndMapStepsEqualProcess) {
+  DatasetOptions opts;
+  opts.max_frames = 5;
+  const auto dataset = open_dataset("replica", sequence_root().string(), "room", opts);
+  SlamConfig config = test_config();
+  config.mapping.first_frame_iterations = 30;
+  SlamSystem whole(config, dataset->intrinsics(), make_cpu_rasterizer(), dataset->size());
+  SlamSystem split(config, dataset->intrinsics(), make_cpu_rasterizer(), dataset->size());
+  EXPECT_THROW(split.map_step(), Error);  // nothing tracked yet
+  for (size_t i = 0; i < dataset->size(); ++i) {
+    const Frame f = dataset->load(i);
+    const FrameReport a = whole.process(f);
+    const FrameReport b = split.track(f);
+    EXPECT_FALSE(b.mapped);
+    EXPECT_EQ(a.keyframe, b.keyframe) << "frame " << i;
+    EXPECT_EQ(a.mapped, split.mapping_due(int(i)));
+    if (split.mapping_due(int(i))) {
+      const FrameReport m = split.map_step();
+      EXPECT_TRUE(m.mapped);
+      EXPECT_EQ(m.mapping_iterations, a.mapping_iterations);
+      EXPECT_EQ(m.gaussians_added, a.gaussians_added);
+    }
+    ASSERT_EQ(whole.map().size(), split.map().size()) << "frame " << i;
+    EXPECT_EQ(whole.trajectory().back(), split.trajectory().back()) << "frame " << i;
+  }
+  EXPECT_EQ(0, std::memcmp(whole.map().means(), split.map().means(), whole.map().size() * 3 * sizeof(float)));
+  EXPECT_EQ(whole.keyframe_count(), split.keyframe_count());
+
+  // An extra mapping step on demand changes the map; after a checkpoint restore there is no
+  // frame to map until the next one is tracked.
+  const std::vector<float> before(split.map().colors(), split.map().colors() + 3 * split.map().size());
+  EXPECT_TRUE(split.map_step().mapped);
+  EXPECT_NE(0, std::memcmp(before.data(), split.map().colors(), before.size() * sizeof(float)));
+  const fs::path ckpt = hierslam::testing::scratch_dir("slam-split-ckpt") / "c.bin";
+  whole.save_checkpoint(ckpt.string());
+  SlamSystem restored(config, dataset->intrinsics(), make_cpu_rasterizer(), dataset->size());
+  restored.load_checkpoint(ckpt.string());
+  try {
+    restored.map_step();
+    ADD_FAILURE() << "map_step() after load_checkpoint did not throw";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("checkpoint"), std::string::npos) << e.what();
+  }
 }
 
 TEST(SlamRun, HierarchicalSemanticsLearnAndResume) {

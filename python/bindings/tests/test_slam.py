@@ -1,5 +1,5 @@
-"""A short SLAM run from Python on a generated tiny sequence: streaming step(), track(),
-Slam.run(), run_slam() with its outputs, and the metrics."""
+"""A short SLAM run from Python on a generated tiny sequence: streaming step(), track() and
+map() as its two halves, localize(), Slam.run(), run_slam() with its outputs, and the metrics."""
 import os
 
 import numpy as np
@@ -26,7 +26,7 @@ def test_streaming_step_track_and_metrics(tiny_sequence):
         if i == 3:
             before = slam.trajectory
             size = len(slam.gaussian_map)
-            t = slam.track(frame)  # evaluation only: nothing changes
+            t = slam.localize(frame)  # evaluation only: nothing changes
             assert t.world_to_camera.shape == (4, 4) and t.iterations == 30
             assert slam.frames_processed == 3 and len(slam.gaussian_map) == size
             np.testing.assert_array_equal(slam.trajectory, before)
@@ -51,6 +51,29 @@ def test_streaming_step_track_and_metrics(tiny_sequence):
     assert np.abs(out["depth"][valid] - last.depth[valid]).mean() < 0.1
     with pytest.raises(hierslam.Error, match="expected frame 6"):
         slam.step(ds[0])
+
+
+def test_track_then_map_equals_step(tiny_sequence):
+    root, seq = tiny_sequence
+    ds = hierslam.open_dataset("replica", root, seq, max_frames=4)
+    whole = hierslam.Slam(cheap_config(), ds.intrinsics, num_frames=len(ds))
+    split = hierslam.Slam(cheap_config(), ds.intrinsics, num_frames=len(ds))
+    with pytest.raises(hierslam.Error, match="no frame tracked yet"):
+        split.map()
+    for frame in ds:
+        whole.step(frame)
+        r = split.track(frame)
+        assert not r.mapped and split.frames_processed == frame.index + 1
+        if split.mapping_due(frame.index):
+            m = split.map()
+            assert m.mapped and m.index == frame.index and m.mapping_iterations > 0
+            assert split.reports[-1].mapped  # merged into the frame's report
+    np.testing.assert_array_equal(split.trajectory, whole.trajectory)
+    np.testing.assert_array_equal(split.gaussian_map.means, whole.gaussian_map.means)
+    # an extra mapping step on demand changes the map
+    before = split.gaussian_map.colors.copy()
+    split.map()
+    assert not np.array_equal(before, split.gaussian_map.colors)
 
 
 def test_streaming_without_length_skips_the_last_extra_keyframe(tiny_sequence):

@@ -366,8 +366,14 @@ class Slam:
                  tree: Optional[Tree] = None, backend: str = "cpu") -> None: ...
     def step(self, frame: Frame) -> FrameReport:
         """Track the next frame and run the mapping step when due."""
-    def track(self, frame: Frame,
-              initial_world_to_camera: Optional[_FloatArray] = None) -> TrackingResult:
+    def track(self, frame: Frame) -> FrameReport:
+        """Track the next frame without mapping (its pose joins the trajectory)."""
+    def map(self) -> FrameReport:
+        """Run a mapping step now on the last tracked frame."""
+    def mapping_due(self, index: int) -> bool:
+        """Whether step() maps after frame `index`."""
+    def localize(self, frame: Frame,
+                 initial_world_to_camera: Optional[_FloatArray] = None) -> TrackingResult:
         """Track against the current map without changing anything."""
     def run(self, dataset: Dataset, progress: bool = True) -> list[FrameReport]:
         """Step through the remaining frames of `dataset`."""
