@@ -59,7 +59,8 @@ struct RenderGradInput {
 };
 
 /// dL/d(parameter), laid out as the map's buffers, plus dL/dxi of the pose at xi = 0 for the
-/// left update T_cw <- exp(xi^) T_cw.
+/// left update T_cw <- exp(xi^) T_cw. `semantics` is empty when the forward pass rendered no
+/// semantic channels (their gradient is then zero).
 struct MapGradients {
   std::vector<float> means, log_radii, colors, opacity_logits, semantics;
   Vec6 pose = Vec6::Zero();

@@ -141,7 +141,10 @@ py::dict render_map_backward(const GaussianMap& map, const Intrinsics& k, const 
   out["log_radii"] = vector_to_numpy(std::move(grads.log_radii), {n});
   out["colors"] = vector_to_numpy(std::move(grads.colors), {n, 3});
   out["opacity_logits"] = vector_to_numpy(std::move(grads.opacity_logits), {n});
-  if (d > 0) out["semantics"] = vector_to_numpy(std::move(grads.semantics), {n, py::ssize_t(d)});
+  if (d > 0) {
+    if (grads.semantics.empty()) grads.semantics.assign(size_t(n) * size_t(d), 0.f);  // not rendered: zero
+    out["semantics"] = vector_to_numpy(std::move(grads.semantics), {n, py::ssize_t(d)});
+  }
   py::array_t<double> pose(6);
   for (int i = 0; i < 6; ++i) pose.mutable_at(i) = grads.pose[i];
   out["pose"] = pose;

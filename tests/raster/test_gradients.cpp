@@ -217,3 +217,30 @@ TEST(CpuGradients, DeterministicAcrossThreads) {
   EXPECT_EQ(a.opacity_logits, c.opacity_logits);
   for (int k = 0; k < 6; ++k) EXPECT_EQ(a.pose[k], c.pose[k]);
 }
+
+TEST(CpuGradients, UnrenderedSemanticsCostNothingAndChangeNothing) {
+  // Tracking renders no semantic channels: the gradients of a semantic map must then be those
+  // of the same map without embeddings, with no semantic gradient at all.
+  const FloatScene with(make_random_scene(61, 2000, 96, 72, 6));
+  cpu::GaussianView<float> plain = with.view();
+  plain.semantic_dims = 0, plain.semantics = nullptr;
+  Image<float> wc(96, 72, 3, 0.5f), wd(96, 72, 1, -0.25f), ws(96, 72, 1, 0.125f);
+  const auto run = [&](const cpu::GaussianView<float>& v) {
+    cpu::ForwardState<float> state;
+    cpu::ForwardImages<float> im;
+    cpu::render_forward(v, with.cam, false, 2, state, im);
+    cpu::ParamGradients<float> g;
+    std::vector<float> records;
+    cpu::render_backward(v, with.cam, state, im.final_T, im.last_index, {&wc, &wd, &ws, nullptr}, g, 2,
+                         &records);
+    EXPECT_EQ(records.size(), state.bins.keys.size() * size_t(cpu::record_width(0)));
+    return g;
+  };
+  const auto a = run(with.view()), b = run(plain);
+  EXPECT_TRUE(a.semantics.empty());
+  EXPECT_EQ(a.means, b.means);
+  EXPECT_EQ(a.log_radii, b.log_radii);
+  EXPECT_EQ(a.colors, b.colors);
+  EXPECT_EQ(a.opacity_logits, b.opacity_logits);
+  for (int k = 0; k < 6; ++k) EXPECT_EQ(a.pose[k], b.pose[k]);
+}

@@ -34,12 +34,17 @@ void render_backward(const GaussianView<S>& g, const CameraParams<S>& cam,
   // One record per key slot; a caller that renders every frame passes its buffer to keep.
   std::vector<S> local;
   std::vector<S>& records = records_scratch ? *records_scratch : local;
+  // Without rendered semantic channels their gradient is zero: the records and the reduction
+  // then see a map without embeddings (records of 10 values, not 10 + D), so that tracking on
+  // a semantic map costs what it costs on a plain one. out.semantics stays empty.
+  GaussianView<S> view = g;
+  if (!state.semantics_rendered) view.semantic_dims = 0, view.semantics = nullptr;
   auto t0 = Clock::now();
-  blend_backward(g, state.proj, state.bins, cam, state.semantics_rendered, final_T, last_index,
+  blend_backward(view, state.proj, state.bins, cam, state.semantics_rendered, final_T, last_index,
                  grad, records, threads);
   const double blend_ms = ms_since(t0);
   t0 = Clock::now();
-  project_backward(g, state.proj, state.bins, cam, records, out, threads);
+  project_backward(view, state.proj, state.bins, cam, records, out, threads);
   out.blend_ms = blend_ms;
   out.project_ms = ms_since(t0);
 }
