@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -104,6 +105,9 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
 
   SlamSystem slam(config, dataset.intrinsics(), make_rasterizer(options.backend), N);
   const bool semantic = options.semantic_mode != "none";
+  // The tree of --tree: its levels are where both modes are scored per level (flat mode maps
+  // its predicted classes up the tree; hier mode decodes each level's nodes).
+  std::optional<ClassTree> level_tree;
   if (semantic) {
     if (options.semantic_mode != "flat" && options.semantic_mode != "hier")
       throw Error("semantic mode '" + options.semantic_mode + "' (choose none, flat or hier)");
@@ -111,6 +115,7 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
       throw Error(dataset.path() + ": semantic mode " + options.semantic_mode +
                   " needs label images, and this sequence has none");
     const ClassTree tree = ClassTree::load(options.tree_path);
+    level_tree = tree;
     slam.enable_semantics(options.semantic_mode == "flat" ? ClassTree::flat(tree.class_list(), tree.name() + "-flat")
                                                           : tree);
     say("semantics: " + options.semantic_mode + ", " + std::to_string(slam.semantics()->tree().dims()) +
@@ -180,7 +185,8 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
   RasterSettings plain;
   plain.render_semantics = semantic;
   const SemanticTrainer* sem = slam.semantics();
-  const int levels = sem ? int(sem->tree().levels().size()) : 0;
+  const int levels = sem ? int(level_tree->levels().size()) : 0;
+  const bool flat_mode = options.semantic_mode == "flat";
   std::vector<double> miou_frames;
   std::vector<std::vector<double>> miou_level_frames(levels);
   for (size_t i = 0; i < N; ++i) {
@@ -208,11 +214,15 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
       const ClassTree& tree = sem->tree();
       const ImageI32 predicted = predict_classes(tree, sem->head(), r.semantics);
       miou_frames.push_back(frame_miou(f.labels, predicted));
-      const std::vector<ImageI32> nodes = predict_levels(tree, r.semantics);
+      std::vector<ImageI32> nodes;
+      if (flat_mode)
+        for (int l = 0; l < levels; ++l) nodes.push_back(level_tree->level_labels(predicted, l));
+      else
+        nodes = predict_levels(tree, r.semantics);
       std::vector<ImageF> panel{colorize(f.labels), colorize(predicted)};
       std::vector<std::string> labels{"labels", "prediction"};
       for (int l = 0; l < levels; ++l) {
-        miou_level_frames[l].push_back(frame_miou(tree.level_labels(f.labels, l), nodes[l]));
+        miou_level_frames[l].push_back(frame_miou(level_tree->level_labels(f.labels, l), nodes[l]));
         panel.push_back(colorize(nodes[l]));
         labels.push_back("level " + std::to_string(l));
       }

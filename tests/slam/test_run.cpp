@@ -214,6 +214,21 @@ TEST(SlamRun, HierarchicalSemanticsLearnAndResume) {
             read_file(fs::path(part.out_dir) / "semantic_head.json"));
   EXPECT_EQ(read_file(fs::path(full.out_dir) / "map.ply"), read_file(fs::path(part.out_dir) / "map.ply"));
 
+  // Flat mode: one level of 102 channels, scored per level of the same tree by mapping its
+  // predicted classes up the tree, so that the two modes compare level by level.
+  RunOptions flat = full;
+  flat.out_dir = hierslam::testing::scratch_dir("slam-sem-flat").string();
+  flat.semantic_mode = "flat";
+  DatasetOptions short_opts = opts;
+  short_opts.max_frames = 5;
+  const auto short_dataset = open_dataset("replica", sequence_root().string(), "room", short_opts);
+  const RunMetrics mf = run_slam(*short_dataset, config, flat);
+  ASSERT_EQ(mf.miou_levels_pct.size(), 7u);
+  EXPECT_GT(mf.values.at("miou_pct"), 80.0);
+  EXPECT_GT(mf.miou_levels_pct[0], 80.0);
+  EXPECT_EQ(load_map_ply((fs::path(flat.out_dir) / "map.ply").string()).semantic_dims(), 102);
+  EXPECT_GT(mf.values.at("semantic_bytes"), 3 * m.values.at("semantic_bytes"));
+
   // A tree whose classes the data lacks is not the problem of a missing label image: a
   // dataset without labels is refused.
   DatasetOptions no_labels = opts;
