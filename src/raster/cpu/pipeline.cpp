@@ -22,7 +22,10 @@ void render_forward(const GaussianView<S>& g, const CameraParams<S>& cam, bool r
   state.sort_ms = ms_since(t0);
   t0 = Clock::now();
   state.semantics_rendered = render_semantics && g.semantic_dims > 0;
-  blend_forward(g, state.proj, state.bins, cam, state.semantics_rendered, images, threads);
+  // Unrendered embeddings are not even touched (the blend would prefetch them per key).
+  GaussianView<S> view = g;
+  if (!state.semantics_rendered) view.semantic_dims = 0, view.semantics = nullptr;
+  blend_forward(view, state.proj, state.bins, cam, state.semantics_rendered, images, threads);
   state.blend_ms = ms_since(t0);
 }
 
