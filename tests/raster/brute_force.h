@@ -35,10 +35,13 @@ inline BruteForceImages brute_force_render(const RandomScene& s) {
       pc[r] = cam.R[3 * r] * m[0] + cam.R[3 * r + 1] * m[1] + cam.R[3 * r + 2] * m[2] + cam.t[r];
     if (!(pc[2] >= cam.near_plane)) continue;
     const double x = pc[0], y = pc[1], z = pc[2], r2 = std::exp(2 * s.log_radii[i]);
-    // Sigma2D = r^2 J J^T + 0.3 I
-    const double a = r2 * (cam.fx * cam.fx / (z * z)) * (1 + x * x / (z * z)) + 0.3;
-    const double b = r2 * cam.fx * cam.fy * x * y / (z * z * z * z);
-    const double c = r2 * (cam.fy * cam.fy / (z * z)) * (1 + y * y / (z * z)) + 0.3;
+    // Sigma2D = r^2 J J^T + 0.3 I, J taken with x/z and y/z clamped to 1.3 x the image's
+    // extent on each side of the principal point
+    const double tx = std::clamp(x / z, -1.3 * (cam.cx + 0.5) / cam.fx, 1.3 * (W - 0.5 - cam.cx) / cam.fx);
+    const double ty = std::clamp(y / z, -1.3 * (cam.cy + 0.5) / cam.fy, 1.3 * (H - 0.5 - cam.cy) / cam.fy);
+    const double a = r2 * (cam.fx * cam.fx / (z * z)) * (1 + tx * tx) + 0.3;
+    const double b = r2 * cam.fx * cam.fy * tx * ty / (z * z);
+    const double c = r2 * (cam.fy * cam.fy / (z * z)) * (1 + ty * ty) + 0.3;
     const double det = a * c - b * b;
     visible.push_back({cam.fx * x / z + cam.cx, cam.fy * y / z + cam.cy, c / det, -b / det,
                        a / det, 1 / (1 + std::exp(-s.opacity_logits[i])), z, i});

@@ -58,6 +58,10 @@ inline RandomScene make_random_scene(unsigned seed, size_t n, int width, int hei
     else if (kind < 0.26) logit = 5.0 + 3.0 * u01(rng);     // nearly opaque: alpha clamps
     else if (kind < 0.32) log_r = std::log(1e-4);           // tiny: only the dilation shows
     else if (kind < 0.36) log_r = std::log(0.3 + 0.3 * u01(rng));  // large
+    else if (kind < 0.40) {  // beside the view, past the EWA guard band, its footprint reaching in
+      sx = (sx < 0 ? -1 : 1) * (1.45 + std::abs(sx));
+      log_r = std::log(0.15 + 0.1 * std::abs(sy)) + std::log(z);
+    }
     const double xc = sx * z * (width / 2.0) / s.cam.fx, yc = sy * z * (height / 2.0) / s.cam.fy;
     const double pc[3] = {xc - s.cam.t[0], yc - s.cam.t[1], z - s.cam.t[2]};
     for (int r = 0; r < 3; ++r)  // p_w = R^T (p_c - t)

@@ -27,9 +27,12 @@ def brute_force(scene, intrinsics, width, height, world_to_camera, near=0.05):
     for i in order:
         x, y, z = pc[i]
         r2 = np.exp(2 * float(scene["log_radii"][i]))
-        a = r2 * (fx * fx / z**2) * (1 + x * x / z**2) + 0.3
-        b = r2 * fx * fy * x * y / z**4
-        c = r2 * (fy * fy / z**2) * (1 + y * y / z**2) + 0.3
+        # J taken with x/z, y/z clamped to 1.3 x the image's extent from the principal point
+        tx = min(max(x / z, -1.3 * (cx + 0.5) / fx), 1.3 * (width - 0.5 - cx) / fx)
+        ty = min(max(y / z, -1.3 * (cy + 0.5) / fy), 1.3 * (height - 0.5 - cy) / fy)
+        a = r2 * (fx * fx / z**2) * (1 + tx * tx) + 0.3
+        b = r2 * fx * fy * tx * ty / z**2
+        c = r2 * (fy * fy / z**2) * (1 + ty * ty) + 0.3
         det = a * c - b * b
         A, B, C = c / det, -b / det, a / det
         o = 1 / (1 + np.exp(-float(scene["opacity_logits"][i])))

@@ -3,6 +3,8 @@
 // (pose_jacobian.cpp), one small helper per piece of maths, the counterparts of vjp.h. Each
 // takes the tangents of its inputs with respect to the six twist components (arrays [6]) and
 // returns the tangents of its outputs.
+#include "raster/cpu/pipeline.h"
+
 namespace hierslam::cpu::jvp {
 
 /// p_c <- exp(xi^) p_c at xi = 0 (left update, translation first):
@@ -30,18 +32,21 @@ inline void pinhole(S fx, S fy, const S p[3], const S dp[3][6], S du[6], S dv[6]
 }
 
 /// Sigma = r^2 J J^T + eps I, J = [[j00, 0, j02], [0, j11, j12]] with j00 = fx/z,
-/// j02 = -fx x/z^2, j11 = fy/z, j12 = -fy y/z^2:
+/// j02 = -fx x_j/z^2, j11 = fy/z, j12 = -fy y_j/z^2 ((x_j, y_j) the guard-band-clamped point
+/// `e`, ewa_point in pipeline.h):
 ///   da = 2 r^2 (j00 dj00 + j02 dj02), db = r^2 (dj02 j12 + j02 dj12), dc = 2 r^2 (j11 dj11 + j12 dj12)
-/// with dj00 = -fx dz/z^2, dj02 = -fx (dx/z^2 - 2 x dz/z^3), and likewise for j11, j12.
+/// with dj00 = -fx dz/z^2, dj02 = -fx (dx_j/z^2 - 2 x_j dz/z^3), and likewise for j11, j12.
 template <typename S>
-inline void ewa_cov2d(S r2, S fx, S fy, const S p[3], const S dp[3][6], S dcov[3][6]) {
-  const S x = p[0], y = p[1], iz = S(1) / p[2], iz2 = iz * iz, iz3 = iz2 * iz;
+inline void ewa_cov2d(S r2, S fx, S fy, const EwaPoint<S>& e, const S p[3], const S dp[3][6],
+                      S dcov[3][6]) {
+  const S x = e.x, y = e.y, iz = S(1) / p[2], iz2 = iz * iz, iz3 = iz2 * iz;
   const S j00 = fx * iz, j02 = -fx * x * iz2, j11 = fy * iz, j12 = -fy * y * iz2;
   for (int k = 0; k < 6; ++k) {
     const S dz = dp[2][k];
+    const S dxj = e.dx_dx * dp[0][k] + e.dx_dz * dz, dyj = e.dy_dy * dp[1][k] + e.dy_dz * dz;
     const S dj00 = -fx * iz2 * dz, dj11 = -fy * iz2 * dz;
-    const S dj02 = -fx * (dp[0][k] * iz2 - S(2) * x * iz3 * dz);
-    const S dj12 = -fy * (dp[1][k] * iz2 - S(2) * y * iz3 * dz);
+    const S dj02 = -fx * (dxj * iz2 - S(2) * x * iz3 * dz);
+    const S dj12 = -fy * (dyj * iz2 - S(2) * y * iz3 * dz);
     dcov[0][k] = S(2) * r2 * (j00 * dj00 + j02 * dj02);
     dcov[1][k] = r2 * (dj02 * j12 + j02 * dj12);
     dcov[2][k] = S(2) * r2 * (j11 * dj11 + j12 * dj12);

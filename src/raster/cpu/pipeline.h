@@ -45,6 +45,35 @@ struct CameraParams {
   int tiles_y() const { return (height + HS_TILE_SIZE - 1) / HS_TILE_SIZE; }
 };
 
+/// The point where the EWA Jacobian J is evaluated: the camera-space mean with x/z and y/z
+/// clamped to HS_EWA_GUARD_BAND x the image's extent on each side of the principal point, as
+/// x_j = clamp(x / z) z, y_j = clamp(y / z) z, with their derivatives (x_j depends on x when
+/// not clamped, on z alone when clamped). J = [[fx/z, 0, -fx x_j/z^2], [0, fy/z, -fy y_j/z^2]].
+template <typename S>
+struct EwaPoint {
+  S x, y;              // x_j, y_j
+  S dx_dx, dx_dz;      // dx_j/dx, dx_j/dz
+  S dy_dy, dy_dz;      // dy_j/dy, dy_j/dz
+};
+
+template <typename S>
+inline EwaPoint<S> ewa_point(const CameraParams<S>& cam, S x, S y, S z) {
+  const S band = S(HS_EWA_GUARD_BAND);
+  const S lo_x = -band * (cam.cx + S(0.5)) / cam.fx;
+  const S hi_x = band * (S(cam.width) - S(0.5) - cam.cx) / cam.fx;
+  const S lo_y = -band * (cam.cy + S(0.5)) / cam.fy;
+  const S hi_y = band * (S(cam.height) - S(0.5) - cam.cy) / cam.fy;
+  EwaPoint<S> e;
+  const S tx = x / z, ty = y / z;
+  if (tx < lo_x) e.x = lo_x * z, e.dx_dx = S(0), e.dx_dz = lo_x;
+  else if (tx > hi_x) e.x = hi_x * z, e.dx_dx = S(0), e.dx_dz = hi_x;
+  else e.x = x, e.dx_dx = S(1), e.dx_dz = S(0);
+  if (ty < lo_y) e.y = lo_y * z, e.dy_dy = S(0), e.dy_dz = lo_y;
+  else if (ty > hi_y) e.y = hi_y * z, e.dy_dy = S(0), e.dy_dz = hi_y;
+  else e.y = y, e.dy_dy = S(1), e.dy_dz = S(0);
+  return e;
+}
+
 /// Output of project_gaussians, one entry per Gaussian (culled ones have tiles_touched = 0).
 template <typename S>
 struct Projected {

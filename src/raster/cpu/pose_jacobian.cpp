@@ -53,7 +53,7 @@ void gaussian_pose_tangents(const GaussianView<S>& g, const Projected<S>& proj,
     jvp::pinhole(cam.fx, cam.fy, p, dp, t + kTangentU, t + kTangentV);
     const S r = std::exp(g.log_radii[i]);
     S dcov[3][6], dQ[3][6];
-    jvp::ewa_cov2d(r * r, cam.fx, cam.fy, p, dp, dcov);
+    jvp::ewa_cov2d(r * r, cam.fx, cam.fy, ewa_point(cam, p[0], p[1], p[2]), p, dp, dcov);
     jvp::conic_from_cov2d(&proj.conic[3 * i], dcov, dQ);
     for (int q = 0; q < 3; ++q)
       for (int k = 0; k < 6; ++k) t[kTangentConic + L * q + k] = dQ[q][k];

@@ -1,6 +1,7 @@
 // Stage 1: project + cull. Each Gaussian's mean goes to the camera, then to the image; its
 // isotropic covariance r^2 I goes through the EWA approximation J (r^2 I) J^T (the rotation
-// drops out for isotropic Gaussians) plus a dilation of 0.3 px^2.
+// drops out for isotropic Gaussians) plus a dilation of 0.3 px^2, with J taken at the mean
+// clamped to a guard band around the view (ewa_point in pipeline.h).
 #include <algorithm>
 #include <cmath>
 
@@ -43,9 +44,11 @@ void project_gaussians(const GaussianView<S>& g, const CameraParams<S>& cam, Pro
     const S inv_z = S(1) / z;
     const S u = cam.fx * x * inv_z + cam.cx;
     const S v = cam.fy * y * inv_z + cam.cy;
-    // J = [[fx/z, 0, -fx x/z^2], [0, fy/z, -fy y/z^2]]; Sigma2D = r^2 J J^T + dilation I.
-    const S j00 = cam.fx * inv_z, j02 = -cam.fx * x * inv_z * inv_z;
-    const S j11 = cam.fy * inv_z, j12 = -cam.fy * y * inv_z * inv_z;
+    // J = [[fx/z, 0, -fx x_j/z^2], [0, fy/z, -fy y_j/z^2]] at the guard-band-clamped point
+    // (ewa_point); Sigma2D = r^2 J J^T + dilation I.
+    const EwaPoint<S> e = ewa_point(cam, x, y, z);
+    const S j00 = cam.fx * inv_z, j02 = -cam.fx * e.x * inv_z * inv_z;
+    const S j11 = cam.fy * inv_z, j12 = -cam.fy * e.y * inv_z * inv_z;
     const S r2 = r * r;
     const S a = r2 * (j00 * j00 + j02 * j02) + S(HS_COV2D_DILATION);
     const S b = r2 * (j02 * j12);

@@ -42,8 +42,9 @@ void project_backward(const GaussianView<S>& g, const Projected<S>& proj, const 
       const S x = proj.p_cam[3 * i], y = proj.p_cam[3 * i + 1], z = proj.p_cam[3 * i + 2];
       const S r = std::exp(g.log_radii[i]);
       const S iz = S(1) / z;
-      const S j00 = cam.fx * iz, j02 = -cam.fx * x * iz * iz;
-      const S j11 = cam.fy * iz, j12 = -cam.fy * y * iz * iz;
+      const EwaPoint<S> e = ewa_point(cam, x, y, z);
+      const S j00 = cam.fx * iz, j02 = -cam.fx * e.x * iz * iz;
+      const S j11 = cam.fy * iz, j12 = -cam.fy * e.y * iz * iz;
 
       S dcov[3];
       vjp::conic_from_cov2d(&proj.conic[3 * i], &sum[kRecordConic], dcov);
@@ -53,7 +54,7 @@ void project_backward(const GaussianView<S>& g, const Projected<S>& proj, const 
       out.log_radii[i] = dr2 * S(2) * r * r;
 
       S dpc[3] = {S(0), S(0), sum[kRecordDepth]};  // the depth channel blends z directly
-      vjp::projection_jacobian(cam.fx, cam.fy, x, y, z, dj00, dj02, dj11, dj12, dpc);
+      vjp::projection_jacobian(cam.fx, cam.fy, e, z, dj00, dj02, dj11, dj12, dpc);
       vjp::pinhole(cam.fx, cam.fy, x, y, z, sum[kRecordMean2d], sum[kRecordMean2d + 1], dpc);
       vjp::rigid_transform(cam.R, dpc, &out.means[3 * i]);
       for (int k = 0; k < 3; ++k) dpc_all[3 * i + k] = double(dpc[k]);

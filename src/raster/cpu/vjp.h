@@ -1,6 +1,8 @@
 #pragma once
 // Vector-Jacobian products of the projection, one small helper per piece of maths.
 // Each takes the gradient of the output (G) and returns or adds the gradient of the inputs.
+#include "raster/cpu/pipeline.h"
+
 namespace hierslam::cpu::vjp {
 
 /// o = sigmoid(l): dL/dl = G o (1 - o)
@@ -40,15 +42,17 @@ inline void ewa_cov2d(S r2, S j00, S j02, S j11, S j12, const S dcov[3], S& dj00
   dr2 = g00 * (j00 * j00 + j02 * j02) + S(2) * g01 * (j02 * j12) + g11 * (j11 * j11 + j12 * j12);
 }
 
-/// J = [[fx/z, 0, -fx x/z^2], [0, fy/z, -fy y/z^2]] as a function of p = (x, y, z): adds dL/dp.
+/// J = [[fx/z, 0, -fx x_j/z^2], [0, fy/z, -fy y_j/z^2]] as a function of p = (x, y, z), with
+/// (x_j, y_j) the guard-band-clamped point `e` (ewa_point) and its derivatives: adds dL/dp.
 template <typename S>
-inline void projection_jacobian(S fx, S fy, S x, S y, S z, S dj00, S dj02, S dj11, S dj12,
-                                S dp[3]) {
+inline void projection_jacobian(S fx, S fy, const EwaPoint<S>& e, S z, S dj00, S dj02, S dj11,
+                                S dj12, S dp[3]) {
   const S iz = S(1) / z, iz2 = iz * iz, iz3 = iz2 * iz;
-  dp[0] += dj02 * (-fx * iz2);
-  dp[1] += dj12 * (-fy * iz2);
-  dp[2] += dj00 * (-fx * iz2) + dj11 * (-fy * iz2) + dj02 * (S(2) * fx * x * iz3) +
-           dj12 * (S(2) * fy * y * iz3);
+  const S dxj = dj02 * (-fx * iz2), dyj = dj12 * (-fy * iz2);  // dL/dx_j, dL/dy_j
+  dp[0] += dxj * e.dx_dx;
+  dp[1] += dyj * e.dy_dy;
+  dp[2] += dj00 * (-fx * iz2) + dj11 * (-fy * iz2) + dj02 * (S(2) * fx * e.x * iz3) +
+           dj12 * (S(2) * fy * e.y * iz3) + dxj * e.dx_dz + dyj * e.dy_dz;
 }
 
 /// u = fx x / z + cx, v = fy y / z + cy: adds dL/dp for dL/du, dL/dv.

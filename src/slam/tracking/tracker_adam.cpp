@@ -46,9 +46,11 @@ class AdamTracker final : public PoseOptimizer {
       if (it == 0) initial_masked = loss.masked_pixels;
       // Keep the pose with the lowest loss per masked pixel among those that still see most
       // of what the start pose saw. The summed loss the gradient follows also drops when the
-      // mask shrinks (a pose looking past the map's edge explains fewer pixels), which let
-      // tracks run away along the velocity on long sequences; comparing per pixel, at a
-      // comparable coverage, does not reward that.
+      // mask shrinks (a pose looking past the map's edge explains fewer pixels); comparing per
+      // pixel, at a comparable coverage, does not reward that. (The runaway of the 300-frame
+      // seed-7 sequence had another cause, found later: Gaussians beside the camera whose
+      // unclamped EWA footprint veiled the whole image; the rasterizer clamps J now, see
+      // tests/slam/test_tracking_recovery.cpp.)
       const double per_pixel = loss.masked_pixels ? loss.value / double(loss.masked_pixels) : 0.0;
       const bool comparable = double(loss.masked_pixels) >= kMinCoverage * double(initial_masked);
       if (loss.masked_pixels > 0 && comparable && per_pixel < best) {
