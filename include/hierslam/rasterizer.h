@@ -3,7 +3,8 @@
 // gives the gradients of a loss with respect to every map parameter and the camera pose.
 //
 // Conventions (see README "Rasterizer"): EWA projection of isotropic Gaussians with 0.3 px^2
-// added to the 2D covariance, 16x16 tiles, a Gaussian contributes to a pixel only inside its
+// added to the 2D covariance (the Jacobian taken at the mean clamped to 1.3 x the view),
+// 16x16 tiles, a Gaussian contributes to a pixel only inside its
 // 3-sigma ellipse (power <= 4.5), alpha = min(0.99, opacity * exp(-power)), contributions with
 // alpha < 1/255 are skipped, blending stops before the transmittance T would drop below 1e-4,
 // Gaussians whose camera-space z is below `near_plane` are culled. Background is zero.
