@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
   args.option("--pose", "\"tx ty tz qx qy qz qw\"",
               "camera-to-world pose for --scene (default: identity)");
   args.option("--semantic-dims", "D", "semantic channels (synthetic maps; a saved map has its own)", "0");
-  args.option("--backend", "LIST", "backends to time, comma separated: cpu (vulkan: not built yet)", "cpu");
+  args.option("--backend", "LIST", "backends to time, comma separated: cpu, vulkan, vulkan:<device>, auto", "cpu");
   args.option("--repeat", "R", "timed repetitions (medians are reported)", "5");
   args.option("--threads", "T", "CPU threads (default: all)", "0");
   args.option("--seed", "S", "seed of the generated room", "1");
@@ -101,9 +101,9 @@ int main(int argc, char** argv) {
     RasterSettings settings;
     settings.threads = threads;
     for (const std::string& backend : split(args.get("--backend"), ',')) {
-      if (backend != "cpu")
-        throw Error("backend '" + backend + "' is not available in this build (available: cpu)");
-      auto raster = make_cpu_rasterizer();
+      std::string note;
+      auto raster = make_rasterizer(backend, &note);
+      if (!note.empty()) std::fprintf(stderr, "hierslam_bench: %s\n", note.c_str());
       RenderGradInput grad;
       grad.color = ImageF(W, H, 3, 1.f);
       grad.depth = ImageF(W, H, 1, 1.f);
@@ -136,7 +136,7 @@ int main(int argc, char** argv) {
           "\"backward_ms\": %.3f, \"pairs_per_s\": %.4g, \"project_ms\": %.3f, \"sort_ms\": %.3f, "
           "\"blend_ms\": %.3f, \"backward_blend_ms\": %.3f, \"backward_project_ms\": %.3f, "
           "\"repeat\": %d}\n",
-          backend.c_str(), threads, map.size(), W * H, map.semantic_dims(), stats.intersections,
+          raster->name().c_str(), threads, map.size(), W * H, map.semantic_dims(), stats.intersections,
           stats.pairs, f, cli::median(bwd_ms), double(stats.pairs) / (f / 1000.0), cli::median(project_ms),
           cli::median(sort_ms), cli::median(blend_ms), cli::median(bblend_ms), cli::median(bproject_ms), repeat);
       std::fflush(stdout);

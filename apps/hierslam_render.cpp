@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   args.option("--downscale", "F", "resize the frames by F", "1");
   args.option("--eval-every", "E", "write panels for frame 0 and every t with (t+1) % E == 0", "5");
   args.option("--threads", "T", "CPU threads (default: all)", "0");
+  args.option("--backend", "NAME", "rasterizer: cpu, vulkan, vulkan:<device> or auto", "cpu");
   args.parse(argc, argv);
 
   const std::string kind = args.get("--dataset"), seq = args.get("--seq");
@@ -79,7 +80,9 @@ int main(int argc, char** argv) {
     for (float d : first.depth.data) max_depth = std::max(max_depth, d);
     std::printf("map: %zu Gaussians from frame 0 (%.1f MB)\n", map.size(), map.parameter_bytes() / 1e6);
 
-    auto raster = make_cpu_rasterizer();
+    std::string note;
+    auto raster = make_rasterizer(args.get("--backend"), &note);
+    if (!note.empty()) std::fprintf(stderr, "hierslam_render: %s\n", note.c_str());
     std::vector<double> psnrs, depth_l1s, render_ms;
     size_t skipped = 0;
     cli::Progress progress("rendering", dataset->size());

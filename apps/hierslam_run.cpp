@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include <hierslam/error.h>
+#include <hierslam/rasterizer.h>
 #include <hierslam/run.h>
 
 #include "common/cli.h"
@@ -68,7 +69,7 @@ int main(int argc, char** argv) {
   args.option("--out", "DIR", "output folder (default: runs/<dataset>-<seq>-<YYYYmmdd-HHMMSS>)");
   args.option("--max-frames", "N", "use at most N frames", "-1");
   args.option("--stride", "S", "use every S-th frame", "1");
-  args.option("--backend", "NAME", "rasterizer: cpu, vulkan or auto", "cpu");
+  args.option("--backend", "NAME", "rasterizer: cpu, vulkan, vulkan:<device> or auto", "cpu");
   args.option("--semantic", "MODE", "none, flat or hier", "none");
   args.option("--tree", "FILE", "class tree for --semantic flat|hier");
   args.option("--resume", "DIR", "continue the interrupted run in DIR (its config and dataset)");
@@ -111,11 +112,11 @@ int main(int argc, char** argv) {
     }
     options.backend = args.get("--backend");
     if (options.backend == "auto") {
-      std::fprintf(stderr, "hierslam_run: --backend auto: no Vulkan backend in this build, using cpu\n");
-      options.backend = "cpu";
+      // Decide here, so that the log, the metrics and a resumed run name the backend used.
+      std::string note;
+      options.backend = make_rasterizer("auto", &note)->name();
+      if (!note.empty()) std::fprintf(stderr, "hierslam_run: %s\n", note.c_str());
     }
-    if (options.backend != "cpu")
-      throw Error("--backend " + options.backend + " is not available in this build (available: cpu, auto)");
     if (!options.resume)
       options.out_dir = args.has("--out") ? args.get("--out")
                                           : "runs/" + kind + "-" + seq + "-" + cli::timestamp_now();

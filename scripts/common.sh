@@ -10,6 +10,7 @@ HIERSLAM_PACKAGES=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libopencv-dev nlohmann-json3-dev libgtest-dev libgmock-dev libceres-dev
   python3 python3-pytest wordnet-base python3-dev pybind11-dev python3-numpy python3-venv python3-pip
+  glslang-tools mesa-vulkan-drivers libvulkan-dev
 )
 
 install_missing_packages() {

@@ -14,7 +14,13 @@ function(hierslam_add_test name layer)
     HIERSLAM_SHARED_DATA_DEFAULT="${HIERSLAM_SHARED_DATA_DEFAULT}"
     HIERSLAM_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
     HIERSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} TEST_PREFIX "${layer}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  # The Vulkan backend's executables (test_*vulkan*) get "<layer>.vulkan." so that
+  # `ctest -R vulkan` selects them all.
+  set(prefix "${layer}.")
+  if(name MATCHES "vulkan")
+    set(prefix "${layer}.vulkan.")
+  endif()
+  gtest_discover_tests(${name} TEST_PREFIX "${prefix}" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
 add_subdirectory(core)

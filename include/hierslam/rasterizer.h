@@ -26,6 +26,10 @@ struct RasterSettings {
   float near_plane = 0.05f;
   /// OpenMP threads; 0 uses the OpenMP default.
   int threads = 0;
+  /// Sum the backward pass's gradients in a fixed order, so that two runs give bit-identical
+  /// gradients. The CPU backend always does; the Vulkan backend otherwise sums with atomics
+  /// (faster on GPUs). The environment variable HIERSLAM_VULKAN_DETERMINISTIC=1 also sets it.
+  bool deterministic = false;
 };
 
 /// Counts of one forward pass.
@@ -106,5 +110,18 @@ class Rasterizer {
 
 /// The OpenMP CPU backend, the reference every other backend is tested against.
 std::unique_ptr<Rasterizer> make_cpu_rasterizer();
+
+/// The Vulkan compute backend (docs/vulkan.md). `device_selector`: "" = the first discrete GPU,
+/// else the first device (the environment variable HIERSLAM_VULKAN_DEVICE replaces ""); a
+/// decimal index into the device list; or a case-insensitive substring of the device name.
+/// Throws hierslam::Error when the build has no Vulkan backend, there is no Vulkan loader or
+/// device, or no device matches (the message lists the devices found).
+std::unique_ptr<Rasterizer> make_vulkan_rasterizer(const std::string& device_selector = "");
+
+/// A backend by name: "cpu", "vulkan" (or "vulkan:<device selector>") or "auto" (Vulkan when a
+/// device is usable, else the CPU backend). When `note` is given it receives why "auto" fell
+/// back to the CPU (empty otherwise). Throws hierslam::Error for an unknown name or when the
+/// asked-for backend cannot start.
+std::unique_ptr<Rasterizer> make_rasterizer(const std::string& backend, std::string* note = nullptr);
 
 }  // namespace hierslam

@@ -44,8 +44,9 @@ Intrinsics intrinsics_from(const py::handle& obj, const py::handle& width, const
 }
 
 std::unique_ptr<Rasterizer> make_backend(const std::string& name) {
-  if (name == "cpu") return make_cpu_rasterizer();
-  throw py::value_error("backend: unknown backend '" + name + "' (available: cpu)");
+  if (name != "cpu" && name != "vulkan" && name != "auto" && name.rfind("vulkan:", 0) != 0)
+    throw py::value_error("backend: unknown backend '" + name + "' (available: cpu, vulkan, vulkan:<device>, auto)");
+  return make_rasterizer(name);  // no Vulkan device etc.: hierslam.Error saying why
 }
 
 GaussianMap map_from_arrays(const char* fn, const py::handle& means, const py::handle& log_radii,
@@ -165,7 +166,7 @@ Arguments (float32 or float64; converted to float32 once, no copy for C-ordered 
         used when width/height are not given).
     width, height: the image size in pixels.
     world_to_camera: (4, 4) rigid transform T_cw (camera x right, y down, z forward).
-    backend: rasterizer backend; "cpu" (OpenMP) is the one there is.
+    backend: rasterizer backend: "cpu" (OpenMP), "vulkan" (or "vulkan:<device>") or "auto".
 
 Returns a dict of float32 arrays: "color" (H, W, 3), "depth" (H, W) (blended camera-space z,
 not divided by the silhouette), "silhouette" (H, W) (sum of alpha T), and "semantics"

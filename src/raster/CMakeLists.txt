@@ -9,8 +9,21 @@ hierslam_add_layer(raster
   cpu/project_backward.cpp
   cpu/pose_jacobian.cpp
   cpu/pipeline.cpp
-  cpu/cpu_rasterizer.cpp)
+  cpu/cpu_rasterizer.cpp
+  factory.cpp)
 target_link_libraries(hierslam_raster PUBLIC hierslam_core PRIVATE OpenMP::OpenMP_CXX)
+
+# The Vulkan backend (src/raster/vulkan/, shaders/): the loader is opened at run time (dlopen),
+# so only the headers are needed to build it.
+if(HIERSLAM_WITH_VULKAN)
+  include(${PROJECT_SOURCE_DIR}/cmake/HierslamShaders.cmake)
+  file(GLOB hierslam_vulkan_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/vulkan/*.cpp)
+  target_sources(hierslam_raster PRIVATE ${hierslam_vulkan_sources})
+  target_include_directories(hierslam_raster PRIVATE ${Vulkan_INCLUDE_DIRS})
+  target_compile_definitions(hierslam_raster PUBLIC HIERSLAM_WITH_VULKAN=1)
+  target_link_libraries(hierslam_raster PRIVATE ${CMAKE_DL_LIBS})
+  hierslam_embed_shaders(hierslam_raster)
+endif()
 
 # The float blends are compiled once per instruction set and chosen at run time, so one binary
 # runs everywhere and uses AVX-512 or AVX2 where the processor has them. Contraction into FMA

@@ -38,11 +38,6 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
-std::unique_ptr<Rasterizer> make_rasterizer(const std::string& backend) {
-  if (backend == "cpu" || backend == "auto") return make_cpu_rasterizer();
-  throw Error("backend '" + backend + "' is not available in this build (available: cpu)");
-}
-
 // Per-frame figures that the metrics sum up; saved with the checkpoint so a resumed run
 // reports the whole run's timings.
 struct Totals {
@@ -103,7 +98,11 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
   const size_t N = dataset.size();
   if (N == 0) throw Error(dataset.path() + ": the sequence has no frames");
 
-  SlamSystem slam(config, dataset.intrinsics(), make_rasterizer(options.backend), N);
+  // The backend by name (raster/factory.cpp); "auto" says why it fell back to the CPU.
+  std::string backend_note;
+  std::unique_ptr<Rasterizer> rasterizer = make_rasterizer(options.backend, &backend_note);
+  if (!backend_note.empty()) say(backend_note);
+  SlamSystem slam(config, dataset.intrinsics(), std::move(rasterizer), N);
   const bool semantic = options.semantic_mode != "none";
   // The tree of --tree: its levels are where both modes are scored per level (flat mode maps
   // its predicted classes up the tree; hier mode decodes each level's nodes).

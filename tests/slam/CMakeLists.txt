@@ -4,3 +4,8 @@ hierslam_add_test(test_slam_ceres slam test_tracker_ceres.cpp)
 target_link_libraries(test_slam_ceres PRIVATE hierslam_synth Ceres::ceres)  # the manifold header includes Ceres
 hierslam_add_test(test_slam_recovery slam test_tracking_recovery.cpp)
 target_link_libraries(test_slam_recovery PRIVATE hierslam_synth)
+if(HIERSLAM_WITH_VULKAN)
+  # The Vulkan backend in a short SLAM run against the CPU backend (skips without a device).
+  hierslam_add_test(test_vulkan_slam slam test_vulkan_slam.cpp)
+  target_link_libraries(test_vulkan_slam PRIVATE hierslam_synth)
+endif()

@@ -73,7 +73,7 @@ def test_camera_arguments():
     with pytest.raises(ValueError, match="world_to_camera.*rigid"):
         call(world_to_camera=np.diag([2.0, 1, 1, 1]))
     with pytest.raises(ValueError, match="backend"):
-        call(backend="vulkan")
+        call(backend="metal")  # not a backend (cpu, vulkan, vulkan:<device>, auto are)
 
 
 def test_library_errors_are_hierslam_error(tmp_path):

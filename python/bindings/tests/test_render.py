@@ -189,3 +189,22 @@ def test_intrinsics_object_gives_size():
     a = hierslam.render(**scene, intrinsics=k, world_to_camera=np.eye(4))
     b = hierslam.render(**scene, **CAMERA, world_to_camera=np.eye(4))
     np.testing.assert_array_equal(a["color"], b["color"])
+
+
+def test_vulkan_backend_matches_cpu():
+    """backend="vulkan" (lavapipe in CI) renders and differentiates as the CPU backend."""
+    scene = random_scene(n=200, d=3, seed=11)
+    pose = camera_pose(1)
+    try:
+        gpu = hierslam.render(**scene, **CAMERA, world_to_camera=pose, backend="vulkan")
+    except hierslam.Error as e:  # a build or a machine without Vulkan
+        pytest.skip(f"no Vulkan backend here: {e}")
+    cpu = hierslam.render(**scene, **CAMERA, world_to_camera=pose, backend="cpu")
+    for k in cpu:
+        np.testing.assert_allclose(gpu[k], cpu[k], rtol=1e-5, atol=1e-5, err_msg=k)
+    w = {"grad_color": np.full((48, 64, 3), 0.5, np.float32), "grad_depth": np.full((48, 64), -0.25, np.float32)}
+    gg = hierslam.render_backward(**scene, **CAMERA, world_to_camera=pose, backend="vulkan", **w)
+    gc = hierslam.render_backward(**scene, **CAMERA, world_to_camera=pose, backend="cpu", **w)
+    for k in gc:
+        scale = max(1e-6, float(np.abs(gc[k]).max()))
+        np.testing.assert_allclose(gg[k], gc[k], rtol=1e-4, atol=1e-4 * scale, err_msg=k)

@@ -1,0 +1,269 @@
+// The backward pass on the device: dispatches and the host side (see backward_pass.h).
+#include "raster/vulkan/backward_pass.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <hierslam/error.h>
+
+#include "raster/cpu/pipeline.h"
+
+namespace hierslam::vk {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+bool env_flag(const char* name) {
+  const char* v = std::getenv(name);
+  return v && *v && std::strcmp(v, "0") != 0;
+}
+
+void check_grad_image(const ImageF& im, const char* name, int w, int h, int channels) {
+  if (im.empty()) return;
+  if (im.width != w || im.height != h || im.channels != channels)
+    throw Error(std::string("rasterizer backward: gradient image '") + name + "' is " +
+                std::to_string(im.width) + "x" + std::to_string(im.height) + "x" +
+                std::to_string(im.channels) + ", expected " + std::to_string(w) + "x" +
+                std::to_string(h) + "x" + std::to_string(channels));
+}
+
+// Uploads a gradient image (if any) and says whether there was one.
+bool upload_image(Buffer& b, const ImageF& im) {
+  b.ensure(im.data.size() * sizeof(float));
+  if (im.empty()) return false;
+  b.upload(im.data.data(), im.data.size() * sizeof(float));
+  return true;
+}
+
+template <typename T>
+void download_vector(const Buffer& b, std::vector<T>& v, size_t count) {
+  v.resize(count);
+  if (count) b.download(v.data(), count * sizeof(T));
+}
+
+// Push constants, laid out as the shaders' push blocks.
+struct BlendBackwardPush {
+  uint32_t width, height, tiles_x;
+  uint32_t semantic_dims;  // D of the map: records are 10 + D wide
+  uint32_t grad_dims;      // semantic channels with a gradient
+  uint32_t has_color, has_depth, has_silhouette;
+  uint32_t pass, pass_keys, last_pass;
+};
+struct ProjectBackwardPush {
+  uint32_t count, semantic_dims, use_records;
+  float fx, fy;
+  float R[9];
+  float cx, cy;  // with the image size: the EWA guard band (shaders/ewa.glsl)
+  uint32_t width, height;
+};
+struct PoseReducePush {
+  uint32_t partials;
+};
+
+// What the deterministic blend needs: partials indexed by subgroup in a shared array sized for
+// 64 subgroups of a 256-invocation workgroup (blend_backward.comp HS_MAX_SUBGROUPS).
+constexpr uint32_t kMinRecordSubgroup = HS_TILE_PIXELS / 64;
+
+// llvmpipe (lavapipe) silently ends every loop of a shader invocation once all its loops
+// together have run 65535 iterations (LP_MAX_TGSI_LOOP_ITERATIONS). The backward blend then
+// handles each tile's list in windows of keys, one dispatch each, so that an invocation stays
+// far below that: about 2 loop iterations per key plus 2 per semantic channel (the constant
+// loops are unrolled). GPUs have no such limit: one window. HIERSLAM_VULKAN_PASS_KEYS forces a
+// window size (tests use it to cover several passes on any device).
+uint32_t keys_per_pass(const DeviceInfo& info, int grad_dims, bool records, size_t RW) {
+  if (const char* v = std::getenv("HIERSLAM_VULKAN_PASS_KEYS"))
+    if (std::atol(v) > 0) return uint32_t(std::atol(v));
+  if (info.type != "cpu") return 0xffffffffu;
+  const size_t per_key = 4 + 2 * size_t(grad_dims) + (records ? (RW + 15) / 16 + 1 : 0);
+  return uint32_t(std::max<size_t>(64, 30000 / per_key));
+}
+
+}  // namespace
+
+BackwardPass::BackwardPass(std::shared_ptr<Context> ctx)
+    : ctx_(ctx),
+      project_(ctx, "project_backward"),
+      pose_reduce_(ctx, "pose_reduce"),
+      batch_(ctx),
+      grad_color_(ctx, "grad color"),
+      grad_depth_(ctx, "grad depth"),
+      grad_silhouette_(ctx, "grad silhouette"),
+      grad_semantics_(ctx, "grad semantics"),
+      sums_(ctx, "gradient records"),
+      out_means_(ctx, "dL/dmeans"),
+      out_log_radii_(ctx, "dL/dlog_radii"),
+      out_colors_(ctx, "dL/dcolors"),
+      out_opacity_logits_(ctx, "dL/dopacity_logits"),
+      out_semantics_(ctx, "dL/dsemantics"),
+      pose_partials_(ctx, "pose partials"),
+      pose_(ctx, "dL/dpose"),
+      pixel_state_(ctx, "backward pixel state"),
+      tangents_(ctx, "pose tangents"),
+      jacobian_(ctx, "pose jacobian") {}
+
+BackwardPass::~BackwardPass() = default;
+
+// Pipelines are built on first use: a device without float atomics never builds the atomic
+// variant (its SPIR-V declares a capability such a device may not accept).
+Kernel& BackwardPass::blend_kernel(bool deterministic, bool cas) {
+  std::unique_ptr<Kernel>& k = deterministic ? blend_records_ : cas ? blend_cas_ : blend_atomic_;
+  if (!k)
+    k = std::make_unique<Kernel>(ctx_, deterministic ? "blend_backward_records"
+                                       : cas         ? "blend_backward_cas"
+                                                     : "blend_backward");
+  return *k;
+}
+
+MapGradients BackwardPass::run(VulkanState& s, const RenderResult& forward,
+                               const RenderGradInput& grad, const RasterSettings& settings) {
+  const int W = s.width, H = s.height;
+  // Without rendered semantic channels their gradient is zero: as on the CPU
+  // (cpu::render_backward), the stages then see a map without embeddings (records of 10
+  // values) and the semantic gradient stays empty.
+  const int D = s.semantics_rendered ? s.D : 0;
+  check_grad_image(grad.color, "color", W, H, 3);
+  check_grad_image(grad.depth, "depth", W, H, 1);
+  check_grad_image(grad.silhouette, "silhouette", W, H, 1);
+  if (s.semantics_rendered) check_grad_image(grad.semantics, "semantics", W, H, D);
+
+  const bool deterministic = settings.deterministic || env_flag("HIERSLAM_VULKAN_DETERMINISTIC");
+  const bool cas = !ctx_->info().float_atomic_add || env_flag("HIERSLAM_VULKAN_NO_FLOAT_ATOMICS");
+  if (deterministic && ctx_->info().subgroup_size && ctx_->info().subgroup_size < kMinRecordSubgroup)
+    throw Error("vulkan backward: deterministic mode needs subgroups of at least " +
+                std::to_string(kMinRecordSubgroup) + " invocations; '" + ctx_->info().name +
+                "' has " + std::to_string(ctx_->info().subgroup_size));
+  const size_t N = s.N, RW = size_t(cpu::record_width(D));
+  const bool has_sem = s.semantics_rendered && !grad.semantics.empty();
+  Batch& b = batch_;
+
+  // (1) blend_backward: output gradients up, per slot records or per Gaussian sums.
+  auto t0 = Clock::now();
+  BlendBackwardPush bp{};
+  bp.width = uint32_t(W);
+  bp.height = uint32_t(H);
+  bp.tiles_x = uint32_t(s.tiles_x);
+  bp.semantic_dims = uint32_t(D);
+  bp.has_color = upload_image(grad_color_, grad.color);
+  bp.has_depth = upload_image(grad_depth_, grad.depth);
+  bp.has_silhouette = upload_image(grad_silhouette_, grad.silhouette);
+  bp.grad_dims = has_sem && upload_image(grad_semantics_, grad.semantics) ? uint32_t(D) : 0u;
+  if (!has_sem) grad_semantics_.ensure(0);
+  const size_t sum_floats = (deterministic ? s.K : N) * RW;
+  sums_.ensure(sum_floats * sizeof(float));
+  b.fill(sums_, 0u, sum_floats * sizeof(float));  // records of keys no pixel reaches stay zero
+  // The windows: the longest list any pixel reaches is the largest last_index (from the
+  // device when the caller dropped the host image).
+  std::vector<int32_t> device_last;
+  const std::vector<int32_t>* last_index = &forward.last_index.data;
+  if (last_index->size() != size_t(W) * H) {
+    download_vector(s.last_index, device_last, size_t(W) * H);
+    last_index = &device_last;
+  }
+  int32_t live = 0;
+  for (int32_t v : *last_index) live = std::max(live, v);
+  bp.pass_keys = keys_per_pass(ctx_->info(), int(bp.grad_dims), deterministic, RW);
+  const uint32_t passes = live ? uint32_t((uint64_t(live) + bp.pass_keys - 1) / bp.pass_keys) : 1u;
+  pixel_state_.ensure(passes > 1 ? size_t(W) * H * 2 * sizeof(float) : 0);
+  Kernel& blend = blend_kernel(deterministic, cas);
+  for (uint32_t pass = 0; pass < passes; ++pass) {
+    bp.pass = pass;
+    bp.last_pass = pass + 1 == passes;
+    b.dispatch(blend,
+               {&s.tile_ranges, &s.slots, &s.slot_owner, &s.mean2d, &s.conic, &s.opacity, &s.p_cam,
+                &s.map->colors, &s.map->semantics, &s.final_T, &s.last_index, &grad_color_,
+                &grad_depth_, &grad_silhouette_, &grad_semantics_, &sums_, &pixel_state_},
+               bp, uint32_t(s.tiles_x), uint32_t(s.tiles_y));
+  }
+  b.submit_and_wait();
+  MapGradients out;
+  out.blend_ms = ms_since(t0);
+
+  // (2) project_backward + pose_reduce, then the gradients down.
+  t0 = Clock::now();
+  ProjectBackwardPush pp{};
+  pp.count = uint32_t(N);
+  pp.semantic_dims = uint32_t(D);
+  pp.use_records = deterministic ? 1u : 0u;
+  pp.fx = s.camera.fx;
+  pp.fy = s.camera.fy;
+  pp.cx = s.camera.cx;
+  pp.cy = s.camera.cy;
+  pp.width = s.camera.width;
+  pp.height = s.camera.height;
+  for (int k = 0; k < 9; ++k) pp.R[k] = s.camera.R[k];
+  out_means_.ensure(3 * N * sizeof(float));
+  out_log_radii_.ensure(N * sizeof(float));
+  out_colors_.ensure(3 * N * sizeof(float));
+  out_opacity_logits_.ensure(N * sizeof(float));
+  out_semantics_.ensure(size_t(D) * N * sizeof(float));
+  uint32_t gx = 0, gy = 0;
+  b.groups_for(project_, N, gx, gy);
+  const uint32_t partials = gx * gy;
+  pose_partials_.ensure(6 * size_t(partials) * sizeof(float));
+  pose_.ensure(6 * sizeof(float));
+  b.dispatch(project_,
+             {&s.offsets, &sums_, &s.tiles_touched, &s.p_cam, &s.conic, &s.opacity,
+              &s.map->log_radii, &out_means_, &out_log_radii_, &out_colors_, &out_opacity_logits_,
+              &out_semantics_, &pose_partials_},
+             pp, gx, gy);
+  b.dispatch(pose_reduce_, {&pose_partials_, &pose_}, PoseReducePush{partials}, 1);
+  b.submit_and_wait();
+
+  download_vector(out_means_, out.means, 3 * N);
+  download_vector(out_log_radii_, out.log_radii, N);
+  download_vector(out_colors_, out.colors, 3 * N);
+  download_vector(out_opacity_logits_, out.opacity_logits, N);
+  if (D) download_vector(out_semantics_, out.semantics, size_t(D) * N);
+  float pose[6];
+  pose_.download(pose, sizeof pose);
+  for (int k = 0; k < 6; ++k) out.pose[k] = pose[k];
+  out.project_ms = ms_since(t0);
+  return out;
+}
+
+// The forward-mode pose pass: pose_tangents (per Gaussian) then pose_jacobian (per tile), on
+// the forward's projection, bins and last_index still on the device.
+PoseJacobian BackwardPass::pose_jacobian(VulkanState& s, const RenderResult& forward, int stride) {
+  (void)forward;  // last_index is on the device
+  if (stride < 1) throw Error("rasterizer pose_jacobian: stride must be >= 1");
+  const auto t0 = Clock::now();
+  if (!pose_tangents_) pose_tangents_ = std::make_unique<Kernel>(ctx_, "pose_tangents");
+  if (!pose_blend_) pose_blend_ = std::make_unique<Kernel>(ctx_, "pose_jacobian");
+  const size_t N = s.N, pixels = size_t(s.width) * s.height;
+  constexpr size_t JW = PoseJacobian::kWidth;
+  tangents_.ensure(36 * N * sizeof(float));
+  jacobian_.ensure(JW * pixels * sizeof(float));
+  Batch& b = batch_;
+  struct {
+    uint32_t count;
+    float fx, fy, cx, cy;
+    uint32_t width, height;
+  } tp{uint32_t(N), s.camera.fx, s.camera.fy, s.camera.cx, s.camera.cy, s.camera.width, s.camera.height};
+  b.dispatch_items(*pose_tangents_, {&s.tiles_touched, &s.p_cam, &s.conic, &s.map->log_radii, &tangents_},
+                   tp, N);
+  b.fill(jacobian_, 0u, JW * pixels * sizeof(float));  // the pixels the stride skips are 0
+  struct {
+    uint32_t width, height, tiles_x, stride;
+  } jp{uint32_t(s.width), uint32_t(s.height), uint32_t(s.tiles_x), uint32_t(stride)};
+  b.dispatch(*pose_blend_,
+             {&s.tile_ranges, &s.slots, &s.slot_owner, &s.mean2d, &s.conic, &s.opacity, &s.p_cam,
+              &s.map->colors, &s.last_index, &tangents_, &jacobian_},
+             jp, uint32_t(s.tiles_x), uint32_t(s.tiles_y));
+  b.submit_and_wait();
+
+  PoseJacobian out;
+  out.stride = stride;
+  out.image = ImageF(s.width, s.height, int(JW));
+  jacobian_.download(out.image.data.data(), out.image.data.size() * sizeof(float));
+  out.ms = ms_since(t0);
+  return out;
+}
+
+}  // namespace hierslam::vk

@@ -1,0 +1,188 @@
+// The forward pass: dispatches and the host side of the stages.
+#include "raster/vulkan/forward_pass.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include <hierslam/error.h>
+
+#include "raster/raster_constants.h"
+
+namespace hierslam::vk {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+void download_image(const Buffer& b, ImageF& im, int w, int h, int c) {
+  im = ImageF(w, h, c);
+  b.download(im.data.data(), im.data.size() * sizeof(float));
+}
+
+}  // namespace
+
+uint32_t ForwardPass::blend_window(int render_dims) const {
+  // Lavapipe ends an invocation's loops after 65535 iterations in all. Measured: about 2 per
+  // key of the list (the key loop and the batch loop), and per blended key (at most
+  // ln(1e-4) / ln(1 - 1/255) = 2344 per pixel) about 2 (D / 4 + 3) for the semantic channels.
+  // Other devices blend every list in one dispatch.
+  if (const char* env = std::getenv("HIERSLAM_VULKAN_PASS_KEYS")) {
+    const long n = std::strtol(env, nullptr, 10);
+    if (n > 0) return uint32_t(n);
+  }
+  if (ctx_->info().type != "cpu") return std::numeric_limits<uint32_t>::max();
+  const long budget = 60000 - (render_dims ? 2 * 2344L * (render_dims / 4 + 3) : 0);
+  return uint32_t(std::max(1024L, budget / 2));
+}
+
+ForwardPass::ForwardPass(std::shared_ptr<Context> ctx)
+    : ctx_(ctx),
+      project_(ctx, "project_gaussians"),
+      emit_(ctx, "emit_keys"),
+      ranges_(ctx, "tile_ranges"),
+      blend_(ctx, "blend_forward"),
+      scan_(ctx),
+      sort_(ctx),
+      batch_(ctx) {}
+
+void ForwardPass::run(VulkanState& s, bool render_semantics, RenderResult& out) {
+  const DeviceMap& map = *s.map;
+  const size_t N = map.count();
+  if (N >= std::numeric_limits<uint32_t>::max())
+    throw Error("vulkan rasterizer: " + std::to_string(N) + " Gaussians exceed 2^32 - 1");
+  s.N = N;
+  s.D = map.semantic_dims();
+  s.width = int(s.camera.width);
+  s.height = int(s.camera.height);
+  s.tiles_x = (s.width + HS_TILE_SIZE - 1) / HS_TILE_SIZE;
+  s.tiles_y = (s.height + HS_TILE_SIZE - 1) / HS_TILE_SIZE;
+  s.tiles = size_t(s.tiles_x) * s.tiles_y;
+  s.semantics_rendered = render_semantics && s.D > 0;
+  s.camera.count = uint32_t(N);
+  const size_t pixels = size_t(s.width) * s.height;
+  Batch& b = batch_;
+
+  // (1) project + cull
+  auto t0 = Clock::now();
+  s.p_cam.ensure(12 * N);
+  s.mean2d.ensure(8 * N);
+  s.cov2d.ensure(12 * N);
+  s.conic.ensure(12 * N);
+  s.opacity.ensure(4 * N);
+  s.pixel_box.ensure(16 * N);
+  s.tiles_touched.ensure(4 * N);
+  s.counters.ensure(16);
+  b.fill(s.counters, 0, 16);
+  b.dispatch_items(project_,
+                   {&map.means, &map.log_radii, &map.opacity_logits, &s.p_cam, &s.mean2d, &s.cov2d,
+                    &s.conic, &s.opacity, &s.pixel_box, &s.tiles_touched, &s.counters},
+                   s.camera, N);
+  b.submit_and_wait();
+  out.stats.project_ms = ms_since(t0);
+
+  // (2) exclusive scan of the tiles touched; K = offsets[N]
+  t0 = Clock::now();
+  s.offsets.ensure(4 * (N + 1));
+  scan_.record(b, s.tiles_touched, s.offsets, uint32_t(N), uint32_t(N + 1));
+  b.submit_and_wait();
+  uint32_t K32 = 0, visible = 0;
+  s.offsets.download(&K32, 4, 4 * N);
+  s.counters.download(&visible, 4);
+  uint64_t K = K32;
+  // 32-bit offsets: a frame with 2^32 or more intersections would wrap. Only when that is
+  // possible at all (N times the tile count) are the counts summed again in 64 bits.
+  if (uint64_t(N) * s.tiles > std::numeric_limits<uint32_t>::max()) {
+    std::vector<uint32_t> touched(N);
+    s.tiles_touched.download(touched.data(), 4 * N);
+    K = std::accumulate(touched.begin(), touched.end(), uint64_t(0));
+  }
+  if (K > std::numeric_limits<uint32_t>::max())
+    throw Error("rasterizer: " + std::to_string(K) + " tile intersections exceed the 2^32 key slots of one frame");
+  s.K = K;
+  const uint64_t range = ctx_->info().max_storage_buffer_range;
+  if (8 * K > range || 16 * uint64_t(N) > range)
+    throw Error("vulkan rasterizer: " + std::to_string(K) + " keys of " + std::to_string(N) +
+                " Gaussians need buffers above the device's storage buffer range (" +
+                std::to_string(range) + " bytes)");
+
+  // (3) keys, sort, tile ranges
+  s.keys.ensure(8 * K);
+  s.slots.ensure(4 * K);
+  s.slot_owner.ensure(4 * K);
+  s.tile_ranges.ensure(8 * s.tiles);
+  struct {
+    uint32_t count, tiles_x;
+  } emit_push{uint32_t(N), uint32_t(s.tiles_x)};
+  b.dispatch_items(emit_, {&s.tiles_touched, &s.pixel_box, &s.p_cam, &s.offsets, &s.keys, &s.slots, &s.slot_owner},
+                   emit_push, N);
+  sort_.record(b, s.keys, s.slots, uint32_t(K), uint32_t(s.tiles));
+  b.fill(s.tile_ranges, 0, 8 * s.tiles);
+  struct {
+    uint32_t count;
+  } ranges_push{uint32_t(K)};
+  b.dispatch_items(ranges_, {&s.keys, &s.tile_ranges}, ranges_push, K);
+  b.submit_and_wait();
+  out.stats.sort_ms += ms_since(t0);
+
+  // (4) blend
+  t0 = Clock::now();
+  const int RD = s.semantics_rendered ? s.D : 0;
+  s.color.ensure(12 * pixels);
+  s.depth.ensure(4 * pixels);
+  s.silhouette.ensure(4 * pixels);
+  s.semantics.ensure(4 * pixels * size_t(RD));
+  s.final_T.ensure(4 * pixels);
+  s.last_index.ensure(4 * pixels);
+  s.tile_pairs.ensure(4 * s.tiles);
+  struct {
+    uint32_t width, height, tiles_x, render_dims, semantic_dims;
+    uint32_t window_begin, window_end, first_window, last_window;
+  } blend_push{s.camera.width, s.camera.height, uint32_t(s.tiles_x), uint32_t(RD), uint32_t(s.D), 0, 0, 1, 0};
+  const uint32_t window = blend_window(RD);
+  uint32_t longest = 0;  // longest tile list: needed only when windows are shorter than K
+  if (window < K) {
+    std::vector<uint32_t> ranges(2 * s.tiles);
+    s.tile_ranges.download(ranges.data(), 8 * s.tiles);
+    for (size_t t = 0; t < s.tiles; ++t) longest = std::max(longest, ranges[2 * t + 1] - ranges[2 * t]);
+  }
+  for (uint32_t w0 = 0;; w0 += window) {
+    blend_push.window_begin = w0;
+    blend_push.window_end = window >= K ? uint32_t(K) : w0 + window;
+    blend_push.first_window = w0 == 0;
+    blend_push.last_window = window >= K || uint64_t(w0) + window >= longest;
+    b.dispatch(blend_,
+               {&s.tile_ranges, &s.slots, &s.slot_owner, &s.mean2d, &s.conic, &s.opacity, &s.p_cam,
+                &map.colors, &map.semantics, &s.color, &s.depth, &s.silhouette, &s.semantics,
+                &s.final_T, &s.last_index, &s.tile_pairs, &s.pixel_box},
+               blend_push, uint32_t(s.tiles_x), uint32_t(s.tiles_y));
+    if (blend_push.last_window) break;
+  }
+  b.submit_and_wait();
+
+  const int W = s.width, H = s.height;
+  download_image(s.color, out.color, W, H, 3);
+  download_image(s.depth, out.depth, W, H, 1);
+  download_image(s.silhouette, out.silhouette, W, H, 1);
+  if (RD) download_image(s.semantics, out.semantics, W, H, RD);
+  else out.semantics = ImageF();
+  download_image(s.final_T, out.final_T, W, H, 1);
+  out.last_index = ImageI32(W, H, 1);
+  s.last_index.download(out.last_index.data.data(), 4 * pixels);
+  std::vector<uint32_t> tile_pairs(s.tiles);
+  s.tile_pairs.download(tile_pairs.data(), 4 * s.tiles);
+  out.stats.blend_ms = ms_since(t0);
+
+  out.stats.gaussians = N;
+  out.stats.visible = visible;
+  out.stats.intersections = K;
+  out.stats.pairs = std::accumulate(tile_pairs.begin(), tile_pairs.end(), size_t(0));
+}
+
+}  // namespace hierslam::vk

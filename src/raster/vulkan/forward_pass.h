@@ -1,0 +1,35 @@
+#pragma once
+// The forward stages on the device (pipeline.h's order): project_gaussians -> scan -> emit_keys
+// -> radix sort -> tile_ranges -> blend_forward, then the images back to the host.
+//
+// Three submissions: (1) project, (2) the scan, after which the host reads the key count K
+// (it sizes the key buffers and is RasterStats::intersections), (3) keys, sort and ranges,
+// (4) the blend (one dispatch, or on lavapipe one per window of keys of the longest tile list).
+// Their wall times are the stage times of RasterStats.
+#include <hierslam/rasterizer.h>
+
+#include "raster/vulkan/device_state.h"
+#include "raster/vulkan/radix_sort.h"
+
+namespace hierslam::vk {
+
+class ForwardPass {
+ public:
+  explicit ForwardPass(std::shared_ptr<Context> ctx);
+
+  /// Runs the stages for the map in `state.map` (already synced) and the camera in
+  /// `state.camera`, fills `state`'s buffers and counts, and writes the images and stats of `out`.
+  void run(VulkanState& state, bool render_semantics, RenderResult& out);
+
+ private:
+  /// Keys of each tile list blended per dispatch (see blend_forward.comp, "Windows").
+  uint32_t blend_window(int render_dims) const;
+
+  std::shared_ptr<Context> ctx_;
+  Kernel project_, emit_, ranges_, blend_;
+  ScanStage scan_;
+  RadixSort sort_;
+  Batch batch_;
+};
+
+}  // namespace hierslam::vk

@@ -1,0 +1,164 @@
+// Kernels: module, layout, pipeline, descriptor set cache.
+#include "raster/vulkan/kernel.h"
+
+#include <algorithm>
+
+#include <hierslam/error.h>
+
+#include "raster/vulkan/shaders.h"
+
+namespace hierslam::vk {
+namespace {
+
+constexpr uint32_t kSetsPerPool = 32;
+constexpr size_t kMaxCachedSets = 256;
+
+// What the pipeline layout needs from the SPIR-V: the number of bindings (OpDecorate Binding)
+// and the local size (OpExecutionMode LocalSize).
+void reflect(const SpirvBlob& b, uint32_t& bindings, uint32_t local[3]) {
+  constexpr uint32_t kOpExecutionMode = 16, kOpDecorate = 71, kDecorationBinding = 33,
+                     kExecutionModeLocalSize = 17;
+  bindings = 0;
+  for (size_t i = 5; i < b.count;) {
+    const uint32_t word = b.words[i];
+    const uint32_t op = word & 0xffff, len = word >> 16;
+    if (len == 0 || i + len > b.count) break;
+    if (op == kOpDecorate && len >= 4 && b.words[i + 2] == kDecorationBinding)
+      bindings = std::max(bindings, b.words[i + 3] + 1);
+    if (op == kOpExecutionMode && len >= 6 && b.words[i + 2] == kExecutionModeLocalSize)
+      for (int k = 0; k < 3; ++k) local[k] = b.words[i + 3 + k];
+    i += len;
+  }
+}
+
+}  // namespace
+
+Kernel::Kernel(std::shared_ptr<Context> ctx, const std::string& name, int bindings)
+    : ctx_(std::move(ctx)), name_(name) {
+  const SpirvBlob& blob = find_spirv(name);
+  uint32_t reflected = 0;
+  reflect(blob, reflected, local_size_);
+  bindings_ = bindings >= 0 ? uint32_t(bindings) : reflected;
+  VkDevice dev = ctx_->device();
+
+  VkShaderModuleCreateInfo mci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  mci.codeSize = blob.count * 4;
+  mci.pCode = blob.words;
+  check(vkCreateShaderModule(dev, &mci, nullptr, &module_), ("vkCreateShaderModule(" + name + ")").c_str());
+
+  std::vector<VkDescriptorSetLayoutBinding> lb(bindings_);
+  for (uint32_t i = 0; i < bindings_; ++i) {
+    lb[i].binding = i;
+    lb[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    lb[i].descriptorCount = 1;
+    lb[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+  }
+  VkDescriptorSetLayoutCreateInfo lci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  lci.bindingCount = bindings_;
+  lci.pBindings = lb.data();
+  check(vkCreateDescriptorSetLayout(dev, &lci, nullptr, &set_layout_), "vkCreateDescriptorSetLayout");
+
+  VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, kMaxPushBytes};
+  VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  pli.setLayoutCount = 1;
+  pli.pSetLayouts = &set_layout_;
+  pli.pushConstantRangeCount = 1;
+  pli.pPushConstantRanges = &range;
+  check(vkCreatePipelineLayout(dev, &pli, nullptr, &layout_), "vkCreatePipelineLayout");
+
+  VkComputePipelineCreateInfo cpi{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+  cpi.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
+  cpi.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+  cpi.stage.module = module_;
+  cpi.stage.pName = "main";
+  cpi.layout = layout_;
+  check(vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &cpi, nullptr, &pipeline_),
+        ("vkCreateComputePipelines(" + name + ")").c_str());
+}
+
+Kernel::~Kernel() {
+  VkDevice dev = ctx_->device();
+  auto pools = pools_;
+  auto pipeline = pipeline_;
+  auto layout = layout_;
+  auto set_layout = set_layout_;
+  auto module = module_;
+  ctx_->defer([dev, pools, pipeline, layout, set_layout, module] {
+    for (VkDescriptorPool p : pools) vkDestroyDescriptorPool(dev, p, nullptr);
+    vkDestroyPipeline(dev, pipeline, nullptr);
+    vkDestroyPipelineLayout(dev, layout, nullptr);
+    vkDestroyDescriptorSetLayout(dev, set_layout, nullptr);
+    vkDestroyShaderModule(dev, module, nullptr);
+  });
+}
+
+void Kernel::new_pool() {
+  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, std::max(1u, bindings_) * kSetsPerPool};
+  VkDescriptorPoolCreateInfo pci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  pci.maxSets = kSetsPerPool;
+  pci.poolSizeCount = 1;
+  pci.pPoolSizes = &size;
+  VkDescriptorPool pool;
+  check(vkCreateDescriptorPool(ctx_->device(), &pci, nullptr, &pool), "vkCreateDescriptorPool");
+  pools_.push_back(pool);
+  pool_index_ = pools_.size() - 1;
+  sets_in_pool_ = 0;
+}
+
+VkDescriptorSet Kernel::descriptor_set(const std::vector<const Buffer*>& buffers) {
+  if (buffers.size() != bindings_)
+    throw Error("vulkan: kernel '" + name_ + "' has " + std::to_string(bindings_) + " bindings, " +
+                std::to_string(buffers.size()) + " buffers given");
+  std::vector<uint64_t> key(buffers.size());
+  for (size_t i = 0; i < buffers.size(); ++i) {
+    if (!buffers[i] || !buffers[i]->handle())
+      throw Error("vulkan: kernel '" + name_ + "': binding " + std::to_string(i) +
+                  (buffers[i] ? " ('" + buffers[i]->name() + "')" : std::string()) + " has no storage (call ensure())");
+    key[i] = buffers[i]->generation();
+  }
+  for (const CachedSet& c : cache_)
+    if (c.key == key) return c.set;
+
+  // Sets of buffers that no longer exist pile up: drop them all when no batch uses them.
+  if (cache_.size() >= kMaxCachedSets && ctx_->open_batches() == 0) {
+    cache_.clear();
+    for (VkDescriptorPool p : pools_) vkResetDescriptorPool(ctx_->device(), p, 0);
+    pool_index_ = 0;
+    sets_in_pool_ = 0;
+  }
+  if (pools_.empty() || sets_in_pool_ == kSetsPerPool) {
+    if (!pools_.empty() && pool_index_ + 1 < pools_.size()) {
+      ++pool_index_;  // a pool emptied by the last reset
+      sets_in_pool_ = 0;
+    } else {
+      new_pool();
+    }
+  }
+  VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  ai.descriptorPool = pools_[pool_index_];
+  ai.descriptorSetCount = 1;
+  ai.pSetLayouts = &set_layout_;
+  VkDescriptorSet set;
+  check(vkAllocateDescriptorSets(ctx_->device(), &ai, &set), "vkAllocateDescriptorSets");
+  ++sets_in_pool_;
+
+  std::vector<VkDescriptorBufferInfo> infos(buffers.size());
+  std::vector<VkWriteDescriptorSet> writes(buffers.size());
+  for (size_t i = 0; i < buffers.size(); ++i) {
+    // A buffer grown by doubling may pass the device's storage buffer range while its used
+    // part does not (users check what they need: ForwardPass::run).
+    const uint64_t range = std::min<uint64_t>(buffers[i]->size(), ctx_->info().max_storage_buffer_range);
+    infos[i] = {buffers[i]->handle(), 0, range};
+    writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    writes[i].dstSet = set;
+    writes[i].dstBinding = uint32_t(i);
+    writes[i].descriptorCount = 1;
+    writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    writes[i].pBufferInfo = &infos[i];
+  }
+  vkUpdateDescriptorSets(ctx_->device(), uint32_t(writes.size()), writes.data(), 0, nullptr);
+  cache_.push_back({std::move(key), set});
+  return set;
+}
+
+}  // namespace hierslam::vk

@@ -1,0 +1,111 @@
+// The public Vulkan backend: adapts GaussianMap and Camera to the device stages, keeps the map
+// resident between calls, and hands the backward pass and pose Jacobian to backward_pass.h.
+#include <sstream>
+#include <string>
+
+#include <hierslam/error.h>
+#include <hierslam/rasterizer.h>
+
+#include "raster/vulkan/backward_pass.h"
+#include "raster/vulkan/forward_pass.h"
+
+namespace hierslam {
+namespace {
+
+vk::CameraPush camera_of(const Camera& camera, const RasterSettings& settings) {
+  const Intrinsics& k = camera.intrinsics;
+  if (!k.valid())
+    throw Error("rasterizer: invalid intrinsics (fx " + std::to_string(k.fx) + ", fy " +
+                std::to_string(k.fy) + ", size " + std::to_string(k.width) + "x" +
+                std::to_string(k.height) + ")");
+  if (!is_valid_rigid(camera.world_to_camera)) {
+    std::ostringstream m;
+    m << "rasterizer: the world-to-camera pose is not a finite rigid transform:\n" << camera.world_to_camera;
+    throw Error(m.str());
+  }
+  vk::CameraPush c{};
+  c.fx = float(k.fx), c.fy = float(k.fy), c.cx = float(k.cx), c.cy = float(k.cy);
+  c.width = uint32_t(k.width), c.height = uint32_t(k.height);
+  for (int r = 0; r < 3; ++r) {
+    for (int col = 0; col < 3; ++col) c.R[3 * r + col] = float(camera.world_to_camera(r, col));
+    c.t[r] = float(camera.world_to_camera(r, 3));
+  }
+  c.near_plane = settings.near_plane;
+  return c;
+}
+
+class VulkanRasterizer final : public Rasterizer {
+ public:
+  explicit VulkanRasterizer(std::shared_ptr<vk::Context> ctx)
+      : ctx_(ctx), map_(std::make_shared<vk::DeviceMap>(ctx)), forward_(ctx) {}
+
+  std::string name() const override { return "vulkan"; }
+
+  RenderResult forward(const GaussianMap& map, const Camera& camera,
+                       const RasterSettings& settings) override {
+    const vk::CameraPush cam = camera_of(camera, settings);
+    map_->sync(map);
+    // Reuse the buffers of a state whose result has been dropped (a frame loop keeps at most
+    // the previous one alive while rendering the next).
+    std::shared_ptr<vk::VulkanState> state;
+    for (auto& s : states_)
+      if (s.use_count() == 1) state = s;
+    if (!state) {
+      state = std::make_shared<vk::VulkanState>(ctx_, map_);
+      if (states_.size() < 4) states_.push_back(state);
+    }
+    state->camera = cam;
+    RenderResult r;
+    forward_.run(*state, settings.render_semantics, r);
+    r.state = state;
+    return r;
+  }
+
+  MapGradients backward(const GaussianMap& map, const Camera& camera, const RasterSettings& settings,
+                        const RenderResult& fwd, const RenderGradInput& grad) override {
+    vk::VulkanState& state = state_of(fwd, map, camera, settings, "backward");
+    return backward_pass().run(state, fwd, grad, settings);
+  }
+
+  PoseJacobian pose_jacobian(const GaussianMap& map, const Camera& camera, const RasterSettings& settings,
+                             const RenderResult& fwd, int stride) override {
+    if (stride < 1) throw Error("rasterizer pose_jacobian: stride must be >= 1");
+    vk::VulkanState& state = state_of(fwd, map, camera, settings, "pose_jacobian");
+    return backward_pass().pose_jacobian(state, fwd, stride);
+  }
+
+ private:
+  // Made on first use: forward-only users (rendering) do not build the adjoint pipelines.
+  vk::BackwardPass& backward_pass() {
+    if (!backward_) backward_ = std::make_unique<vk::BackwardPass>(ctx_);
+    return *backward_;
+  }
+
+  vk::VulkanState& state_of(const RenderResult& fwd, const GaussianMap& map, const Camera& camera,
+                            const RasterSettings& settings, const char* what) {
+    // The state is shared with the result, which is const; the device buffers in it are the
+    // backend's own scratch, so handing them out mutable is safe.
+    auto* state = dynamic_cast<const vk::VulkanState*>(fwd.state.get());
+    if (!state) throw Error(std::string("rasterizer ") + what + ": the forward result is not from the vulkan backend");
+    const vk::CameraPush cam = camera_of(camera, settings);
+    if (state->N != map.size() || state->width != int(cam.width) || state->height != int(cam.height))
+      throw Error(std::string("rasterizer ") + what + ": map or image size changed since the forward pass");
+    // No map sync here: the interface requires the map of the forward pass, which is on the
+    // device already (a sync would cost a comparison of the whole map per call).
+    return const_cast<vk::VulkanState&>(*state);
+  }
+
+  std::shared_ptr<vk::Context> ctx_;
+  std::shared_ptr<vk::DeviceMap> map_;
+  vk::ForwardPass forward_;
+  std::unique_ptr<vk::BackwardPass> backward_;
+  std::vector<std::shared_ptr<vk::VulkanState>> states_;
+};
+
+}  // namespace
+
+std::unique_ptr<Rasterizer> make_vulkan_rasterizer(const std::string& device_selector) {
+  return std::make_unique<VulkanRasterizer>(vk::Context::create(device_selector));
+}
+
+}  // namespace hierslam

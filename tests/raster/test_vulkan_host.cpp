@@ -1,0 +1,149 @@
+// The host layer of the Vulkan backend (context, buffer, kernel, batch) on a trivial stage:
+// the multi-level exclusive scan, against std::exclusive_scan.
+#include <gtest/gtest.h>
+
+#include <numeric>
+#include <random>
+#include <vector>
+
+#include <hierslam/rasterizer.h>
+
+#include "raster/vulkan/batch.h"
+#include "raster/vulkan/scan.h"
+#include "vulkan_device.h"
+
+namespace hierslam {
+namespace {
+
+TEST(VulkanHost, ContextReportsTheDevice) {
+  HS_REQUIRE_VULKAN(ctx);
+  const vk::DeviceInfo& info = ctx->info();
+  EXPECT_FALSE(info.name.empty());
+  EXPECT_GE(info.max_workgroup_invocations, 256u);
+  EXPECT_GE(info.max_shared_memory, 16384u);
+  EXPECT_GT(info.subgroup_size, 0u);
+  std::printf("device: %s (%s), subgroup %u, float atomic add %d, host-visible device memory %d\n",
+              info.name.c_str(), info.type.c_str(), info.subgroup_size, int(info.float_atomic_add),
+              int(info.host_visible_device_memory));
+}
+
+TEST(VulkanHost, UnknownDeviceNameListsTheDevices) {
+  HS_REQUIRE_VULKAN(ctx);
+  try {
+    vk::Context::create("no-such-device-xyz");
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("no-such-device-xyz"), std::string::npos) << what;
+    EXPECT_NE(what.find(ctx->info().name), std::string::npos) << what;
+  }
+  EXPECT_THROW(vk::Context::create("99"), Error);
+}
+
+TEST(VulkanHost, BufferGrowsByDoublingAndRoundTrips) {
+  HS_REQUIRE_VULKAN(ctx);
+  vk::Buffer b(ctx, "test");
+  b.ensure(1000);
+  EXPECT_GE(b.size(), 1000u);
+  const size_t first = b.size();
+  b.ensure(first + 4);
+  EXPECT_GE(b.size(), 2 * first);
+  std::vector<uint32_t> data(300);
+  std::iota(data.begin(), data.end(), 7u);
+  b.upload(data.data(), 4 * data.size(), 40);
+  std::vector<uint32_t> back(300);
+  b.download(back.data(), 4 * back.size(), 40);
+  EXPECT_EQ(back, data);
+  // ensure_keep keeps the prefix
+  b.ensure_keep(16 * b.size(), 4 * 310);
+  std::fill(back.begin(), back.end(), 0u);
+  b.download(back.data(), 4 * back.size(), 40);
+  EXPECT_EQ(back, data);
+  EXPECT_THROW(b.upload(data.data(), 4 * data.size(), b.size() - 4), Error);
+}
+
+TEST(VulkanHost, OutOfMemoryNamesTheBuffer) {
+  HS_REQUIRE_VULKAN(ctx);
+  vk::Buffer b(ctx, "huge_test_buffer");
+  try {
+    b.ensure(size_t(1) << 50);  // 1 PiB
+    FAIL() << "expected an out-of-memory error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("huge_test_buffer"), std::string::npos) << e.what();
+    std::printf("%s\n", e.what());
+  }
+  b.ensure(1024);  // still usable afterwards
+  EXPECT_GE(b.size(), 1024u);
+}
+
+TEST(VulkanHost, FillAndCopy) {
+  HS_REQUIRE_VULKAN(ctx);
+  vk::Buffer a(ctx, "a"), b(ctx, "b");
+  a.ensure(4096);
+  b.ensure(4096);
+  vk::Batch batch(ctx);
+  batch.fill(a, 0xdeadbeefu, 4096);
+  batch.copy(a, b, 2048, 0, 1024);
+  batch.submit_and_wait();
+  std::vector<uint32_t> out(1024);
+  b.download(out.data(), 4096);
+  for (int i = 256; i < 768; ++i) ASSERT_EQ(out[i], 0xdeadbeefu) << i;
+}
+
+TEST(VulkanHost, ScanMatchesStdExclusiveScanForAnyCount) {
+  HS_REQUIRE_VULKAN(ctx);
+  vk::ScanStage scan(ctx);
+  vk::Batch batch(ctx);
+  vk::Buffer in(ctx, "in"), out(ctx, "out");
+  std::mt19937 rng(5);
+  for (uint32_t n : {0u, 1u, 2u, 1023u, 1024u, 1025u, 4097u, 1048576u + 3u, 1500000u}) {
+    std::vector<uint32_t> v(n);
+    for (auto& x : v) x = rng() % 50;
+    std::vector<uint32_t> want(n + 1);
+    std::exclusive_scan(v.begin(), v.end(), want.begin(), 0u);
+    want[n] = std::accumulate(v.begin(), v.end(), 0u);
+    in.ensure(4 * n);
+    out.ensure(4 * (n + 1));
+    in.upload(v.data(), 4 * n);
+    scan.record(batch, in, out, n, n + 1);
+    batch.submit_and_wait();
+    std::vector<uint32_t> got(n + 1);
+    out.download(got.data(), 4 * (n + 1));
+    size_t bad = 0;
+    while (bad < got.size() && got[bad] == want[bad]) ++bad;
+    ASSERT_EQ(bad, got.size()) << "n = " << n << " first mismatch at " << bad << ": " << got[bad] << " vs " << want[bad];
+  }
+  // In place.
+  std::vector<uint32_t> v(5000, 3u), want(5000);
+  std::exclusive_scan(v.begin(), v.end(), want.begin(), 0u);
+  in.upload(v.data(), 4 * v.size());
+  scan.record(batch, in, in, 5000, 5000);
+  batch.submit_and_wait();
+  std::vector<uint32_t> got(5000);
+  in.download(got.data(), 4 * got.size());
+  EXPECT_EQ(got, want);
+}
+
+TEST(VulkanHost, RasterizerFactory) {
+  std::string note;
+  auto cpu = make_rasterizer("cpu", &note);
+  EXPECT_EQ(cpu->name(), "cpu");
+  EXPECT_TRUE(note.empty());
+  auto any = make_rasterizer("auto", &note);
+  std::string why;
+  if (auto ctx = testing::vulkan_context(&why)) {
+    EXPECT_EQ(any->name(), "vulkan");
+    EXPECT_TRUE(note.empty()) << note;
+    // A device by index and by (part of) its name.
+    EXPECT_EQ(make_rasterizer("vulkan:" + std::to_string(ctx->info().index))->name(), "vulkan");
+    EXPECT_EQ(make_rasterizer("vulkan:" + ctx->info().name.substr(0, 4))->name(), "vulkan");
+    EXPECT_THROW(make_rasterizer("vulkan:no-such-device"), Error);
+  } else {
+    EXPECT_EQ(any->name(), "cpu");
+    EXPECT_NE(note.find("CPU"), std::string::npos) << note;
+  }
+  EXPECT_THROW(make_rasterizer("metal", &note), Error);
+}
+
+}  // namespace
+}  // namespace hierslam
