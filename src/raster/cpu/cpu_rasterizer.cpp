@@ -12,6 +12,7 @@
 #include <hierslam/error.h>
 
 #include "raster/cpu/pipeline.h"
+#include "raster/input_checks.h"
 #include "raster/raster_state.h"
 
 namespace hierslam {
@@ -37,17 +38,8 @@ cpu::GaussianView<float> view_of(const GaussianMap& map) {
 }
 
 cpu::CameraParams<float> params_of(const Camera& camera, const RasterSettings& settings) {
+  raster::check_camera(camera);
   const Intrinsics& k = camera.intrinsics;
-  if (!k.valid())
-    throw Error("rasterizer: invalid intrinsics (fx " + std::to_string(k.fx) + ", fy " +
-                std::to_string(k.fy) + ", size " + std::to_string(k.width) + "x" +
-                std::to_string(k.height) + ")");
-  if (!is_valid_rigid(camera.world_to_camera)) {
-    std::ostringstream m;
-    m << "rasterizer: the world-to-camera pose is not a finite rigid transform:\n"
-      << camera.world_to_camera;
-    throw Error(m.str());
-  }
   cpu::CameraParams<float> c;
   c.fx = float(k.fx), c.fy = float(k.fy), c.cx = float(k.cx), c.cy = float(k.cy);
   c.width = k.width, c.height = k.height;
@@ -60,15 +52,6 @@ cpu::CameraParams<float> params_of(const Camera& camera, const RasterSettings& s
 }
 
 int thread_count(const RasterSettings& s) { return s.threads > 0 ? s.threads : omp_get_max_threads(); }
-
-void check_grad_image(const ImageF& im, const char* name, int w, int h, int channels) {
-  if (im.empty()) return;
-  if (im.width != w || im.height != h || im.channels != channels)
-    throw Error(std::string("rasterizer backward: gradient image '") + name + "' is " +
-                std::to_string(im.width) + "x" + std::to_string(im.height) + "x" +
-                std::to_string(im.channels) + ", expected " + std::to_string(w) + "x" +
-                std::to_string(h) + "x" + std::to_string(channels));
-}
 
 class CpuRasterizer final : public Rasterizer {
  public:
@@ -116,11 +99,11 @@ class CpuRasterizer final : public Rasterizer {
     if (state->map_size != map.size() || state->width != cam.width || state->height != cam.height)
       throw Error("rasterizer backward: map or image size changed since the forward pass");
     const int W = cam.width, H = cam.height;
-    check_grad_image(grad.color, "color", W, H, 3);
-    check_grad_image(grad.depth, "depth", W, H, 1);
-    check_grad_image(grad.silhouette, "silhouette", W, H, 1);
+    raster::check_grad_image(grad.color, "color", W, H, 3);
+    raster::check_grad_image(grad.depth, "depth", W, H, 1);
+    raster::check_grad_image(grad.silhouette, "silhouette", W, H, 1);
     if (state->forward.semantics_rendered)
-      check_grad_image(grad.semantics, "semantics", W, H, map.semantic_dims());
+      raster::check_grad_image(grad.semantics, "semantics", W, H, map.semantic_dims());
 
     cpu::GradImages<float> g;
     g.color = &grad.color;

@@ -11,6 +11,7 @@
 #include <hierslam/error.h>
 
 #include "raster/cpu/pipeline.h"
+#include "raster/input_checks.h"
 
 namespace hierslam::vk {
 namespace {
@@ -25,14 +26,6 @@ bool env_flag(const char* name) {
   return v && *v && std::strcmp(v, "0") != 0;
 }
 
-void check_grad_image(const ImageF& im, const char* name, int w, int h, int channels) {
-  if (im.empty()) return;
-  if (im.width != w || im.height != h || im.channels != channels)
-    throw Error(std::string("rasterizer backward: gradient image '") + name + "' is " +
-                std::to_string(im.width) + "x" + std::to_string(im.height) + "x" +
-                std::to_string(im.channels) + ", expected " + std::to_string(w) + "x" +
-                std::to_string(h) + "x" + std::to_string(channels));
-}
 
 // Uploads a gradient image (if any) and says whether there was one.
 bool upload_image(Buffer& b, const ImageF& im) {
@@ -128,10 +121,10 @@ MapGradients BackwardPass::run(VulkanState& s, const RenderResult& forward,
   // (cpu::render_backward), the stages then see a map without embeddings (records of 10
   // values) and the semantic gradient stays empty.
   const int D = s.semantics_rendered ? s.D : 0;
-  check_grad_image(grad.color, "color", W, H, 3);
-  check_grad_image(grad.depth, "depth", W, H, 1);
-  check_grad_image(grad.silhouette, "silhouette", W, H, 1);
-  if (s.semantics_rendered) check_grad_image(grad.semantics, "semantics", W, H, D);
+  raster::check_grad_image(grad.color, "color", W, H, 3);
+  raster::check_grad_image(grad.depth, "depth", W, H, 1);
+  raster::check_grad_image(grad.silhouette, "silhouette", W, H, 1);
+  if (s.semantics_rendered) raster::check_grad_image(grad.semantics, "semantics", W, H, D);
 
   const bool deterministic = settings.deterministic || env_flag("HIERSLAM_VULKAN_DETERMINISTIC");
   const bool cas = !ctx_->info().float_atomic_add || env_flag("HIERSLAM_VULKAN_NO_FLOAT_ATOMICS");

@@ -7,22 +7,15 @@
 #include <hierslam/rasterizer.h>
 
 #include "raster/vulkan/backward_pass.h"
+#include "raster/input_checks.h"
 #include "raster/vulkan/forward_pass.h"
 
 namespace hierslam {
 namespace {
 
 vk::CameraPush camera_of(const Camera& camera, const RasterSettings& settings) {
+  raster::check_camera(camera);
   const Intrinsics& k = camera.intrinsics;
-  if (!k.valid())
-    throw Error("rasterizer: invalid intrinsics (fx " + std::to_string(k.fx) + ", fy " +
-                std::to_string(k.fy) + ", size " + std::to_string(k.width) + "x" +
-                std::to_string(k.height) + ")");
-  if (!is_valid_rigid(camera.world_to_camera)) {
-    std::ostringstream m;
-    m << "rasterizer: the world-to-camera pose is not a finite rigid transform:\n" << camera.world_to_camera;
-    throw Error(m.str());
-  }
   vk::CameraPush c{};
   c.fx = float(k.fx), c.fy = float(k.fy), c.cx = float(k.cx), c.cy = float(k.cy);
   c.width = uint32_t(k.width), c.height = uint32_t(k.height);
