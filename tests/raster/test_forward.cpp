@@ -66,6 +66,10 @@ cpu::ForwardImages<float> tiled_render(const FloatScene& fs, bool semantics, int
 }  // namespace
 
 struct ForwardCase { unsigned seed; size_t gaussians; int width, height, D; };
+// How gtest (and so ctest's test list) prints a case: its size, not its bytes.
+void PrintTo(const ForwardCase& c, std::ostream* os) {
+  *os << c.gaussians << " Gaussians, " << c.width << "x" << c.height << ", D " << c.D;
+}
 
 class CpuForwardVsBruteForce : public ::testing::TestWithParam<ForwardCase> {};
 
@@ -90,7 +94,12 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(ForwardCase{1, 300, 67, 45, 0}, ForwardCase{2, 500, 64, 48, 3},
                       ForwardCase{3, 800, 50, 37, 0}, ForwardCase{4, 200, 16, 16, 2},
                       ForwardCase{5, 1500, 97, 61, 1}, ForwardCase{6, 2000, 33, 129, 0},
-                      ForwardCase{8, 700, 48, 40, 26}, ForwardCase{9, 500, 40, 33, 70}));
+                      ForwardCase{8, 700, 48, 40, 26}, ForwardCase{9, 500, 40, 33, 70}),
+    [](const ::testing::TestParamInfo<ForwardCase>& i) {
+      const ForwardCase& c = i.param;
+      return "seed" + std::to_string(c.seed) + "_" + std::to_string(c.gaussians) + "g_" +
+             std::to_string(c.width) + "x" + std::to_string(c.height) + "_D" + std::to_string(c.D);
+    });
 
 TEST(CpuForward, BitwiseIdenticalRunToRunAndAcrossThreads) {
   const FloatScene fs(make_random_scene(11, 3000, 160, 120, 4));

@@ -12,6 +12,9 @@ using namespace hierslam::testing;
 namespace {
 
 enum class Channel { Color, Depth, Silhouette, Semantics, All };
+const char* const kChannelNames[] = {"Color", "Depth", "Silhouette", "Semantics", "All"};
+// How gtest (and so ctest's test list) prints a parameter: its name, not its bytes.
+void PrintTo(Channel c, std::ostream* os) { *os << kChannelNames[int(c)]; }
 
 struct LossWeights {
   cpu::GradImages<double> grad;
@@ -152,10 +155,7 @@ TEST_P(CpuGradients, MatchFiniteDifferences) {
   }
 }
 
-std::string channel_name(const ::testing::TestParamInfo<Channel>& info) {
-  static const char* names[] = {"Color", "Depth", "Silhouette", "Semantics", "All"};
-  return names[int(info.param)];
-}
+std::string channel_name(const ::testing::TestParamInfo<Channel>& info) { return kChannelNames[int(info.param)]; }
 
 INSTANTIATE_TEST_SUITE_P(Channels, CpuGradients,
                          ::testing::Values(Channel::Color, Channel::Depth, Channel::Silhouette,

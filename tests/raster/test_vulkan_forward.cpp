@@ -113,6 +113,10 @@ struct Case {
   int width, height, D;
   bool semantics;
 };
+// How gtest (and so ctest's test list) prints a case: its name, not its bytes.
+void PrintTo(const Case& k, std::ostream* os) {
+  *os << k.n << " Gaussians, " << k.width << "x" << k.height << ", D " << k.D;
+}
 
 class VulkanForwardVsCpu : public ::testing::TestWithParam<Case> {};
 
