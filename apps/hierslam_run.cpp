@@ -143,9 +143,10 @@ int main(int argc, char** argv) {
       std::ofstream(fs::path(options.out_dir) / "run.json") << saved.dump(2) << "\n";
     }
     const Intrinsics K = dataset->intrinsics();
-    std::printf("hierslam_run: %s %s, %zu frames of %dx%d, config %s, tracker %s, out %s\n",
+    std::printf("hierslam_run: %s %s, %zu frames of %dx%d, config %s, tracker %s, backend %s, out %s\n",
                 kind.c_str(), dataset->path().c_str(), dataset->size(), K.width, K.height,
-                config_path.c_str(), config.tracking.optimizer.c_str(), options.out_dir.c_str());
+                config_path.c_str(), config.tracking.optimizer.c_str(), options.backend.c_str(),
+                options.out_dir.c_str());
     std::fflush(stdout);
 
     cli::Progress progress("frame", dataset->size());
