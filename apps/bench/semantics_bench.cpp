@@ -25,19 +25,6 @@
 namespace hierslam::bench {
 namespace {
 
-Frame frame_of(const SynthScene& scene, int index) {
-  const SynthView v = scene.render(index);
-  Frame f;
-  f.index = index;
-  f.timestamp = index;
-  f.color = v.color;
-  f.depth = v.depth;
-  f.labels = v.labels;
-  f.gt_camera_to_world = v.camera_to_world;
-  f.intrinsics = scene.intrinsics();
-  return f;
-}
-
 struct ModeTimes {
   std::vector<double> mapping_ms, tracking_ms;
   int dims = 0;
@@ -76,7 +63,7 @@ int run_semantics_bench(int argc, char** argv) {
     so.width = W, so.height = H, so.frames = 30, so.seed = uint64_t(args.get_int("--seed"));
     so.classes = tree.class_list();
     const SynthScene scene(so);
-    const Frame first = frame_of(scene, 0), second = frame_of(scene, 1);
+    const Frame first = scene.frame(0), second = scene.frame(1);
 
     const std::vector<std::string> modes = {"none", "flat", "hier"};
     std::map<std::string, ModeTimes> times;

@@ -9,6 +9,7 @@
 
 #include <hierslam/camera.h>
 #include <hierslam/class_list.h>
+#include <hierslam/dataset.h>
 #include <hierslam/image.h>
 
 namespace hierslam {
@@ -51,6 +52,9 @@ class SynthScene {
   Mat4 camera_to_world(int frame) const;
   /// Ray-casts the scene from frame i's pose.
   SynthView render(int frame) const;
+  /// Frame i as a dataset would load it (index and timestamp i, labels, ground truth), to feed
+  /// SlamSystem without writing the sequence to disk.
+  Frame frame(int frame) const;
   /// Ray-casts the scene from any camera-to-world pose.
   SynthView render_pose(const Mat4& camera_to_world) const;
 

@@ -44,20 +44,8 @@ Frame make_frame(const py::handle& color, const py::handle& depth, const Intrins
 }
 
 Frame synth_frame(const SynthScene& scene, int i) {
-  SynthView v;
-  {
-    py::gil_scoped_release release;
-    v = scene.render(i);
-  }
-  Frame f;
-  f.index = i;
-  f.timestamp = i;
-  f.color = std::move(v.color);
-  f.depth = std::move(v.depth);
-  f.labels = std::move(v.labels);
-  f.gt_camera_to_world = v.camera_to_world;
-  f.intrinsics = scene.intrinsics();
-  return f;
+  py::gil_scoped_release release;
+  return scene.frame(i);
 }
 
 SynthOptions synth_options(int frames, int width, int height, uint64_t seed,

@@ -68,6 +68,19 @@ Mat4 SynthScene::camera_to_world(int frame) const {
 
 SynthView SynthScene::render(int frame) const { return render_pose(camera_to_world(frame)); }
 
+Frame SynthScene::frame(int frame) const {
+  SynthView v = render(frame);
+  Frame f;
+  f.index = frame;
+  f.timestamp = frame;
+  f.color = std::move(v.color);
+  f.depth = std::move(v.depth);
+  f.labels = std::move(v.labels);
+  f.gt_camera_to_world = v.camera_to_world;
+  f.intrinsics = intrinsics();
+  return f;
+}
+
 SynthView SynthScene::render_pose(const Mat4& camera_to_world) const {
   return synth::cast_rays(impl_->layout.primitives, impl_->bvh, intrinsics(), camera_to_world);
 }

@@ -1,6 +1,6 @@
 #pragma once
-// A small generated scene for the SLAM tests: frames of a SynthScene as dataset Frames, and a
-// map seeded from frame 0 at its ground-truth pose.
+// A small generated scene for the SLAM tests: a map seeded from frame 0 of a SynthScene at its
+// ground-truth pose.
 #include <hierslam/dataset.h>
 #include <hierslam/map_init.h>
 #include <hierslam/slam.h>
@@ -10,23 +10,10 @@
 
 namespace hierslam::testing {
 
-inline Frame synth_frame(const SynthScene& scene, int index) {
-  const SynthView v = scene.render(index);
-  Frame f;
-  f.index = index;
-  f.timestamp = index;
-  f.color = v.color;
-  f.depth = v.depth;
-  f.labels = v.labels;
-  f.gt_camera_to_world = v.camera_to_world;
-  f.intrinsics = scene.intrinsics();
-  return f;
-}
-
 /// The map of frame 0, with an opacity logit high enough that its silhouette passes the
 /// tracking mask (a freshly seeded map has opacity 0.5 and is optimised first in SLAM).
 inline GaussianMap seeded_map(const SynthScene& scene, float opacity_logit = 4.f) {
-  const Frame f = synth_frame(scene, 0);
+  const Frame f = scene.frame(0);
   GaussianMap map(0);
   add_gaussians_from_depth(map, f.color, f.depth, f.intrinsics, *f.gt_camera_to_world);
   for (size_t i = 0; i < map.size(); ++i) map.opacity_logits()[i] = opacity_logit;
@@ -44,7 +31,7 @@ inline SynthScene small_scene(int width = 160, int height = 120, int frames = 40
 
 inline GaussianMap mapped_first_frame(const SynthScene& scene, Rasterizer& raster, int iterations) {
   GaussianMap map = seeded_map(scene, 0.f);
-  const Frame f = synth_frame(scene, 0);
+  const Frame f = scene.frame(0);
   MappingConfig mc;
   mc.iterations = iterations;
   std::vector<slam::WindowView> window{{f.color, f.depth, Camera{f.intrinsics, se3_inverse(*f.gt_camera_to_world)}}};

@@ -26,7 +26,7 @@ PoseError pose_error(const Mat4& estimate_w2c, const Mat4& truth_c2w) {
 TEST(Tracking, LossMasksAndGradients) {
   const SynthScene scene = small_scene();
   const GaussianMap map = seeded_map(scene);
-  const Frame f = synth_frame(scene, 0);
+  const Frame f = scene.frame(0);
   auto raster = make_cpu_rasterizer();
   RasterSettings s;
   const RenderResult r = raster->forward(map, Camera{f.intrinsics, se3_inverse(*f.gt_camera_to_world)}, s);
@@ -52,7 +52,7 @@ TEST_P(TrackingRecovers, KnownPerturbation) {
   TrackingConfig cfg;
   cfg.optimizer = GetParam();
   for (int frame : {0}) {  // later frames are covered by the end-to-end ATE test
-    const Frame f = synth_frame(scene, frame);
+    const Frame f = scene.frame(frame);
     const Mat4 truth = se3_inverse(*f.gt_camera_to_world);
     Vec6 xi;
     xi << 0.004, -0.0025, 0.002, 0.0025, -0.0015, 0.001;  // ~5 mm, ~0.2 degrees: a bad prediction

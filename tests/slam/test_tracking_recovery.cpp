@@ -56,7 +56,7 @@ double translation_error(const Mat4& estimate_w2c, const Mat4& truth_c2w) {
 
 TEST(TrackingRecovery, GaussiansBesideTheCameraDoNotVeilTheView) {
   const SynthScene scene = small_scene();
-  const Frame f = synth_frame(scene, 0);
+  const Frame f = scene.frame(0);
   const Mat4 truth = se3_inverse(*f.gt_camera_to_world);
   const GaussianMap clean = seeded_map(scene);
   GaussianMap veiled = clean;
@@ -87,7 +87,7 @@ TEST(TrackingRecovery, TracksPastGaussiansBesideTheCamera) {
   const SynthScene scene = small_scene(240, 180);
   auto raster = make_cpu_rasterizer();
   const GaussianMap clean = mapped_first_frame(scene, *raster, 150);
-  const Frame f = synth_frame(scene, 0);
+  const Frame f = scene.frame(0);
   const Mat4 truth = se3_inverse(*f.gt_camera_to_world);
   GaussianMap veiled = clean;
   add_beside_camera(veiled, truth, beside_points(), 0.03);

@@ -156,3 +156,18 @@ TEST(SynthRender, SameImageWhateverTheThreadCount) {
   EXPECT_EQ(one.depth.data, many.depth.data);
   EXPECT_EQ(one.labels.data, many.labels.data);
 }
+
+TEST(SynthRender, FrameIsTheRenderAsADatasetFrame) {
+  const SynthScene scene(options(48, 36, 2));
+  const SynthView v = scene.render(3);
+  const Frame f = scene.frame(3);
+  EXPECT_EQ(f.index, 3);
+  EXPECT_EQ(f.timestamp, 3.0);
+  EXPECT_EQ(f.color.data, v.color.data);
+  EXPECT_EQ(f.depth.data, v.depth.data);
+  EXPECT_EQ(f.labels.data, v.labels.data);
+  ASSERT_TRUE(f.gt_camera_to_world.has_value());
+  EXPECT_EQ(*f.gt_camera_to_world, v.camera_to_world);
+  EXPECT_EQ(f.intrinsics.width, 48);
+  EXPECT_EQ(f.intrinsics.fx, scene.intrinsics().fx);
+}
