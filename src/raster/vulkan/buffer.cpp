@@ -16,6 +16,23 @@ std::string mib(size_t bytes) {
   std::snprintf(s, sizeof s, "%zu bytes, %.1f MiB", bytes, bytes / 1048576.0);
   return s;
 }
+
+/// One buffer-to-buffer copy on the queue, waited for (the transfers that cannot be memcpy).
+void copy_and_wait(Context& ctx, VkBuffer src, VkBuffer dst, const VkBufferCopy& region) {
+  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  ai.commandPool = ctx.command_pool();
+  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  ai.commandBufferCount = 1;
+  VkCommandBuffer cmd;
+  check(vkAllocateCommandBuffers(ctx.device(), &ai, &cmd), "vkAllocateCommandBuffers");
+  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  vkBeginCommandBuffer(cmd, &bi);
+  vkCmdCopyBuffer(cmd, src, dst, 1, &region);
+  vkEndCommandBuffer(cmd);
+  ctx.submit_and_wait(cmd);
+  vkFreeCommandBuffers(ctx.device(), ctx.command_pool(), 1, &cmd);
+}
 }  // namespace
 
 Buffer::Buffer(std::shared_ptr<Context> ctx, std::string name, Kind kind)
@@ -106,21 +123,7 @@ void Buffer::ensure_keep(size_t bytes, size_t keep) {
     if (a_.mapped && next.mapped) {
       std::memcpy(next.mapped, a_.mapped, keep);
     } else {
-      // Copy on the device.
-      VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-      ai.commandPool = ctx_->command_pool();
-      ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-      ai.commandBufferCount = 1;
-      VkCommandBuffer cmd;
-      check(vkAllocateCommandBuffers(ctx_->device(), &ai, &cmd), "vkAllocateCommandBuffers");
-      VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-      bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-      vkBeginCommandBuffer(cmd, &bi);
-      VkBufferCopy region{0, 0, keep};
-      vkCmdCopyBuffer(cmd, a_.buffer, next.buffer, 1, &region);
-      vkEndCommandBuffer(cmd);
-      ctx_->submit_and_wait(cmd);
-      vkFreeCommandBuffers(ctx_->device(), ctx_->command_pool(), 1, &cmd);
+      copy_and_wait(*ctx_, a_.buffer, next.buffer, VkBufferCopy{0, 0, keep});  // on the device
     }
   }
   release(a_);
@@ -157,26 +160,16 @@ void Buffer::staging_copy(bool to_device, void* host, size_t bytes, size_t offse
   // A temporary host buffer and one copy on the queue; pieces of at most 64 MiB.
   const size_t piece = std::min<size_t>(bytes, size_t(64) << 20);
   Allocation s = allocate(piece, true);
-  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  ai.commandPool = ctx_->command_pool();
-  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  ai.commandBufferCount = 1;
-  VkCommandBuffer cmd;
-  check(vkAllocateCommandBuffers(ctx_->device(), &ai, &cmd), "vkAllocateCommandBuffers");
   for (size_t done = 0; done < bytes; done += piece) {
     const size_t n = std::min(piece, bytes - done);
-    if (to_device) std::memcpy(s.mapped, static_cast<const char*>(host) + done, n);
-    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    vkBeginCommandBuffer(cmd, &bi);
-    VkBufferCopy region{to_device ? 0 : offset + done, to_device ? offset + done : 0, n};
-    if (to_device) vkCmdCopyBuffer(cmd, s.buffer, a_.buffer, 1, &region);
-    else vkCmdCopyBuffer(cmd, a_.buffer, s.buffer, 1, &region);
-    vkEndCommandBuffer(cmd);
-    ctx_->submit_and_wait(cmd);
-    if (!to_device) std::memcpy(static_cast<char*>(host) + done, s.mapped, n);
+    if (to_device) {
+      std::memcpy(s.mapped, static_cast<const char*>(host) + done, n);
+      copy_and_wait(*ctx_, s.buffer, a_.buffer, VkBufferCopy{0, offset + done, n});
+    } else {
+      copy_and_wait(*ctx_, a_.buffer, s.buffer, VkBufferCopy{offset + done, 0, n});
+      std::memcpy(static_cast<char*>(host) + done, s.mapped, n);
+    }
   }
-  vkFreeCommandBuffers(ctx_->device(), ctx_->command_pool(), 1, &cmd);
   VkDevice dev = ctx_->device();
   vkUnmapMemory(dev, s.memory);
   vkDestroyBuffer(dev, s.buffer, nullptr);
