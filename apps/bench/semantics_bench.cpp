@@ -81,8 +81,7 @@ int run_semantics_bench(int argc, char** argv) {
         t.dims = slam.map().semantic_dims();
         t.gaussians = slam.map().size();
         t.semantic_bytes = slam.map().semantic_bytes();
-        // As metrics.json's semantic_bytes: embeddings + F + F's two Adam moments.
-        if (slam.semantics()) t.semantic_bytes += 3 * sizeof(float) * slam.semantics()->head().parameters().size();
+        if (slam.semantics()) t.semantic_bytes += slam.semantics()->head().state_bytes();  // as metrics.json
         std::fprintf(stderr, "[bench] repetition %d/%d, %s: mapping %.1f ms/iter, tracking %.1f ms/iter\n",
                      r + 1, repeat, mode.c_str(), t.mapping_ms.back(), t.tracking_ms.back());
       }

@@ -167,6 +167,9 @@ class LinearHead {
   std::vector<float>& parameters() { return params_; }
   const float* weights() const { return params_.data(); }
   const float* bias() const { return params_.data() + static_cast<size_t>(classes_) * dims_; }
+  /// Bytes F holds: its parameters and Adam's two moments of them (the part of metrics.json's
+  /// semantic_bytes that is not the map's embeddings).
+  size_t state_bytes() const { return 3 * sizeof(float) * params_.size(); }
 
   /// logits[k] = sum_d W[k][d] h[d] + b[k] (fixed order), for one embedding.
   void apply(const float* h, float* logits) const;

@@ -290,7 +290,7 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
     for (int l = 0; l < levels; ++l) metrics.miou_levels_pct.push_back(100 * mean(miou_level_frames[l]));
     // Embeddings, and F with its two Adam moments (the embeddings' optimizer is re-created
     // every mapping step and is not kept).
-    m["semantic_bytes"] = double(map.semantic_bytes() + 3 * sizeof(float) * sem->head().parameters().size());
+    m["semantic_bytes"] = double(map.semantic_bytes() + sem->head().state_bytes());
     nlohmann::json head = {{"dims", sem->tree().dims()}, {"classes", nlohmann::json::array()},
                            {"weights_row_major_then_bias", sem->head().parameters()}};
     for (const auto& c : sem->tree().class_list()) head["classes"].push_back({{"id", c.id}, {"name", c.name}});

@@ -13,6 +13,7 @@ using hierslam::testing::small_tree;
 TEST(LinearHead, InitialisationIsSeededAndBounded) {
   const LinearHead a(16, 5, 3), b(16, 5, 3), c(16, 5, 4);
   EXPECT_EQ(a.parameters().size(), 16u * 5 + 5);
+  EXPECT_EQ(a.state_bytes(), 3 * sizeof(float) * (16 * 5 + 5));  // parameters and two Adam moments
   EXPECT_EQ(a.parameters(), b.parameters());
   EXPECT_NE(a.parameters(), c.parameters());
   for (float p : a.parameters()) EXPECT_LE(std::abs(p), 0.25f);  // 1 / sqrt(16)
