@@ -144,6 +144,9 @@ class SlamSystem {
   void load_checkpoint(const std::string& path);
 
  private:
+  /// map_step's work: fills the mapping fields of `report` (process passes the frame's).
+  void map_into(FrameReport& report);
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -64,16 +64,7 @@ bool SlamSystem::mapping_due(int t) const { return t == 0 || (t + 1) % impl_->co
 
 FrameReport SlamSystem::process(const Frame& frame) {
   FrameReport report = track(frame);
-  if (mapping_due(report.index)) {
-    const FrameReport mapped = map_step();
-    report.mapped = mapped.mapped;
-    report.mapping_iterations = mapped.mapping_iterations;
-    report.gaussians_added = mapped.gaussians_added;
-    report.gaussians_pruned = mapped.gaussians_pruned;
-    report.mapping_seconds = mapped.mapping_seconds;
-    report.mapping_final_loss = mapped.mapping_final_loss;
-    report.mapping_semantic_loss = mapped.mapping_semantic_loss;
-  }
+  if (mapping_due(report.index)) map_into(report);
   return report;
 }
 
@@ -150,6 +141,12 @@ FrameReport SlamSystem::track(const Frame& frame) {
 }
 
 FrameReport SlamSystem::map_step() {
+  FrameReport report;
+  map_into(report);
+  return report;
+}
+
+void SlamSystem::map_into(FrameReport& report) {
   Impl& s = *impl_;
   if (!s.last_frame)
     throw Error(s.trajectory.empty()
@@ -161,7 +158,6 @@ FrameReport SlamSystem::map_step() {
   const MappingConfig& mc = cfg.mapping;
   const int t = frame.index;
   const Mat4& pose = s.trajectory[size_t(t)];
-  FrameReport report;
   report.index = t;
   if (t > 0) {
     const uint64_t seed = Random(cfg.seed, uint64_t(t), Random::kEmbeddings).seed();
@@ -199,7 +195,6 @@ FrameReport SlamSystem::map_step() {
   report.mapping_seconds = ms.seconds;
   report.mapping_final_loss = ms.final_loss;
   report.mapping_semantic_loss = ms.semantic_loss;
-  return report;
 }
 
 }  // namespace hierslam
