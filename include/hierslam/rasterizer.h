@@ -9,6 +9,7 @@
 // alpha < 1/255 are skipped, blending stops before the transmittance T would drop below 1e-4,
 // Gaussians whose camera-space z is below `near_plane` are culled. Background is zero.
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -91,6 +92,53 @@ struct PoseJacobian {
   const float* at(int x, int y) const { return &image.at(x, y, 0); }
 };
 
+/// The mapping loss of one view (README "Mapping"), with D the rendered depth, C the colour:
+///   depth * mean over valid-depth pixels |D - D_obs|
+///   + color * ((1 - ssim) * mean |C - C_obs| + ssim * (1 - mean SSIM(C, C_obs)))
+/// (valid depth: D_obs > 0 and finite; SSIM as losses.h's mean_ssim).
+struct MapLossWeights {
+  double depth = 1.0, color = 0.5, ssim = 0.2;
+};
+
+/// Adam over the five parameter groups, each with its own step size (optim::Adam's update).
+struct MapAdamSettings {
+  double lr_means = 1e-4, lr_log_radii = 1e-3, lr_colors = 2.5e-3, lr_opacity = 0.05,
+         lr_semantics = 0.05;
+  double beta1 = 0.9, beta2 = 0.999, eps = 1e-15;
+};
+
+/// The semantic term of a mapping iteration: given the rendered semantic channels (W x H x D)
+/// it returns its loss and writes dL/d(semantics) (W x H x D) into `grad`.
+using SemanticLossFn = std::function<double(const ImageF& semantics, ImageF* grad)>;
+
+/// Map optimisation over a set of views with fixed cameras: the loop of a mapping step.
+/// Implementations keep what they can where the backend computes (the Vulkan one keeps the
+/// views, the parameters, their gradients and Adam's moments on the device between
+/// iterations, and sends nothing bigger than a few counters each iteration, unless a semantic
+/// loss is given: its image and gradient cross over). Iterations and prunes act on the
+/// optimizer's own copy of the map; finish() writes it back.
+class MapOptimizer {
+ public:
+  virtual ~MapOptimizer() = default;
+  /// Adds a view the iterations may use (colour W x H x 3, depth W x H x 1 in metres, 0 or
+  /// NaN where there is none, taken with `camera`); returns its index. The images must stay
+  /// alive until finish() (the host optimizer reads them in place; a device one copies them).
+  virtual int add_view(const ImageF& color, const ImageF& depth, const Camera& camera) = 0;
+  /// One iteration on view `view`: render, loss and its gradient, backward, one Adam step of
+  /// every group (the semantic group only when the settings render semantics). With
+  /// `semantic_loss`, the semantic channels go through it and its loss and gradient are added.
+  /// Returns the iteration's loss (MapLossWeights' terms + the semantic loss).
+  virtual double iterate(int view, const SemanticLossFn& semantic_loss = {}) = 0;
+  /// Removes the Gaussians with opacity logit < max_opacity_logit, log radius >
+  /// max_log_radius, or a mean or log radius that is not finite, with their Adam moments,
+  /// keeping the order of the others. Returns how many it removed.
+  virtual size_t prune(float max_opacity_logit, float max_log_radius) = 0;
+  /// Gaussians in the optimizer's copy of the map.
+  virtual size_t size() const = 0;
+  /// Writes the optimised map into `map` (resized to size()).
+  virtual void finish(GaussianMap& map) = 0;
+};
+
 class Rasterizer {
  public:
   virtual ~Rasterizer() = default;
@@ -106,6 +154,17 @@ class Rasterizer {
   virtual PoseJacobian pose_jacobian(const GaussianMap& map, const Camera& camera,
                                      const RasterSettings& settings, const RenderResult& forward,
                                      int stride = 1) = 0;
+  /// A MapOptimizer for `map` that runs on this backend's device, or nullptr when the backend
+  /// has none (the CPU backend's data is on the host already; slam's host loop serves it).
+  /// Until its finish(), the optimizer owns the backend's resident map: use this rasterizer
+  /// for nothing else in between.
+  virtual std::unique_ptr<MapOptimizer> device_map_optimizer(const GaussianMap& map,
+                                                             const RasterSettings& settings,
+                                                             const MapLossWeights& loss,
+                                                             const MapAdamSettings& adam) {
+    (void)map, (void)settings, (void)loss, (void)adam;
+    return nullptr;
+  }
 };
 
 /// The OpenMP CPU backend, the reference every other backend is tested against.

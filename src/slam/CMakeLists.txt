@@ -12,6 +12,7 @@ hierslam_add_layer(slam
   mapping/keyframes.cpp
   mapping/densify.cpp
   mapping/optimize_map.cpp
+  mapping/host_map_optimizer.cpp
   run.cpp)
 target_link_libraries(hierslam_slam PUBLIC hierslam_core hierslam_raster hierslam_io hierslam_semantics
   PRIVATE hierslam_losses hierslam_eval hierslam_optim OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)

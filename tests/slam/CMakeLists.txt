@@ -9,3 +9,8 @@ if(HIERSLAM_WITH_VULKAN)
   hierslam_add_test(test_vulkan_slam slam test_vulkan_slam.cpp)
   target_link_libraries(test_vulkan_slam PRIVATE hierslam_synth)
 endif()
+if(HIERSLAM_WITH_VULKAN)
+  # The device map optimizer (mapping on the Vulkan device) against the host loop on the CPU.
+  hierslam_add_test(test_vulkan_mapping slam test_vulkan_mapping.cpp)
+  target_link_libraries(test_vulkan_mapping PRIVATE hierslam_synth)
+endif()

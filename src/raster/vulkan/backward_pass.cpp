@@ -114,55 +114,55 @@ Kernel& BackwardPass::blend_kernel(bool deterministic, bool cas) {
   return *k;
 }
 
-MapGradients BackwardPass::run(VulkanState& s, const RenderResult& forward,
-                               const RenderGradInput& grad, const RasterSettings& settings) {
+void BackwardPass::record_blend(Batch& b, VulkanState& s, const DeviceGradInput& grad,
+                                const RasterSettings& settings, const std::vector<int32_t>* last_index) {
   const int W = s.width, H = s.height;
   // Without rendered semantic channels their gradient is zero: as on the CPU
   // (cpu::render_backward), the stages then see a map without embeddings (records of 10
   // values) and the semantic gradient stays empty.
   const int D = s.semantics_rendered ? s.D : 0;
-  raster::check_grad_image(grad.color, "color", W, H, 3);
-  raster::check_grad_image(grad.depth, "depth", W, H, 1);
-  raster::check_grad_image(grad.silhouette, "silhouette", W, H, 1);
-  if (s.semantics_rendered) raster::check_grad_image(grad.semantics, "semantics", W, H, D);
-
   const bool deterministic = settings.deterministic || env_flag("HIERSLAM_VULKAN_DETERMINISTIC");
   const bool cas = !ctx_->info().float_atomic_add || env_flag("HIERSLAM_VULKAN_NO_FLOAT_ATOMICS");
   if (deterministic && ctx_->info().subgroup_size && ctx_->info().subgroup_size < kMinRecordSubgroup)
     throw Error("vulkan backward: deterministic mode needs subgroups of at least " +
                 std::to_string(kMinRecordSubgroup) + " invocations; '" + ctx_->info().name +
                 "' has " + std::to_string(ctx_->info().subgroup_size));
+  deterministic_ = deterministic;
   const size_t N = s.N, RW = size_t(cpu::record_width(D));
-  const bool has_sem = s.semantics_rendered && !grad.semantics.empty();
-  Batch& b = batch_;
+  const bool has_sem = s.semantics_rendered && grad.semantics;
 
-  // (1) blend_backward: output gradients up, per slot records or per Gaussian sums.
-  auto t0 = Clock::now();
   BlendBackwardPush bp{};
   bp.width = uint32_t(W);
   bp.height = uint32_t(H);
   bp.tiles_x = uint32_t(s.tiles_x);
   bp.semantic_dims = uint32_t(D);
-  bp.has_color = upload_image(grad_color_, grad.color);
-  bp.has_depth = upload_image(grad_depth_, grad.depth);
-  bp.has_silhouette = upload_image(grad_silhouette_, grad.silhouette);
-  bp.grad_dims = has_sem && upload_image(grad_semantics_, grad.semantics) ? uint32_t(D) : 0u;
-  if (!has_sem) grad_semantics_.ensure(0);
+  bp.has_color = grad.color != nullptr;
+  bp.has_depth = grad.depth != nullptr;
+  bp.has_silhouette = grad.silhouette != nullptr;
+  bp.grad_dims = has_sem ? uint32_t(D) : 0u;
+  // Absent gradients bind the (empty) upload buffers: the shader reads none of them.
+  const Buffer* g_color = grad.color ? grad.color : &grad_color_;
+  const Buffer* g_depth = grad.depth ? grad.depth : &grad_depth_;
+  const Buffer* g_silhouette = grad.silhouette ? grad.silhouette : &grad_silhouette_;
+  const Buffer* g_semantics = has_sem ? grad.semantics : &grad_semantics_;
+  for (Buffer* unused : {&grad_color_, &grad_depth_, &grad_silhouette_, &grad_semantics_}) unused->ensure(0);
   const size_t sum_floats = (deterministic ? s.K : N) * RW;
   sums_.ensure(sum_floats * sizeof(float));
   b.fill(sums_, 0u, sum_floats * sizeof(float));  // records of keys no pixel reaches stay zero
-  // The windows: the longest list any pixel reaches is the largest last_index (from the
-  // device when the caller dropped the host image).
-  std::vector<int32_t> device_last;
-  const std::vector<int32_t>* last_index = &forward.last_index.data;
-  if (last_index->size() != size_t(W) * H) {
-    download_vector(s.last_index, device_last, size_t(W) * H);
-    last_index = &device_last;
-  }
-  int32_t live = 0;
-  for (int32_t v : *last_index) live = std::max(live, v);
   bp.pass_keys = keys_per_pass(ctx_->info(), int(bp.grad_dims), deterministic, RW);
-  const uint32_t passes = live ? uint32_t((uint64_t(live) + bp.pass_keys - 1) / bp.pass_keys) : 1u;
+  // The windows: enough for the longest list any pixel reaches, the largest last_index (read
+  // from the device when the caller has no host image). Without windows, one pass.
+  uint32_t passes = 1;
+  if (bp.pass_keys != 0xffffffffu) {
+    std::vector<int32_t> device_last;
+    if (!last_index || last_index->size() != size_t(W) * H) {
+      download_vector(s.last_index, device_last, size_t(W) * H);
+      last_index = &device_last;
+    }
+    int32_t live = 0;
+    for (int32_t v : *last_index) live = std::max(live, v);
+    passes = live ? uint32_t((uint64_t(live) + bp.pass_keys - 1) / bp.pass_keys) : 1u;
+  }
   pixel_state_.ensure(passes > 1 ? size_t(W) * H * 2 * sizeof(float) : 0);
   Kernel& blend = blend_kernel(deterministic, cas);
   for (uint32_t pass = 0; pass < passes; ++pass) {
@@ -170,20 +170,19 @@ MapGradients BackwardPass::run(VulkanState& s, const RenderResult& forward,
     bp.last_pass = pass + 1 == passes;
     b.dispatch(blend,
                {&s.tile_ranges, &s.slots, &s.slot_owner, &s.mean2d, &s.conic, &s.opacity, &s.p_cam,
-                &s.map->colors, &s.map->semantics, &s.final_T, &s.last_index, &grad_color_,
-                &grad_depth_, &grad_silhouette_, &grad_semantics_, &sums_, &pixel_state_},
+                &s.map->colors, &s.map->semantics, &s.final_T, &s.last_index, g_color, g_depth,
+                g_silhouette, g_semantics, &sums_, &pixel_state_},
                bp, uint32_t(s.tiles_x), uint32_t(s.tiles_y));
   }
-  b.submit_and_wait();
-  MapGradients out;
-  out.blend_ms = ms_since(t0);
+}
 
-  // (2) project_backward + pose_reduce, then the gradients down.
-  t0 = Clock::now();
+void BackwardPass::record_project(Batch& b, VulkanState& s) {
+  const int D = s.semantics_rendered ? s.D : 0;
+  const size_t N = s.N;
   ProjectBackwardPush pp{};
   pp.count = uint32_t(N);
   pp.semantic_dims = uint32_t(D);
-  pp.use_records = deterministic ? 1u : 0u;
+  pp.use_records = deterministic_ ? 1u : 0u;
   pp.fx = s.camera.fx;
   pp.fy = s.camera.fy;
   pp.cx = s.camera.cx;
@@ -207,8 +206,45 @@ MapGradients BackwardPass::run(VulkanState& s, const RenderResult& forward,
               &out_semantics_, &pose_partials_},
              pp, gx, gy);
   b.dispatch(pose_reduce_, {&pose_partials_, &pose_}, PoseReducePush{partials}, 1);
-  b.submit_and_wait();
+}
 
+void BackwardPass::record(Batch& batch, VulkanState& state, const DeviceGradInput& grad,
+                          const RasterSettings& settings, const std::vector<int32_t>* last_index) {
+  record_blend(batch, state, grad, settings, last_index);
+  record_project(batch, state);
+}
+
+DeviceGradients BackwardPass::gradients() const {
+  return {out_means_, out_log_radii_, out_colors_, out_opacity_logits_, out_semantics_, pose_};
+}
+
+MapGradients BackwardPass::run(VulkanState& s, const RenderResult& forward,
+                               const RenderGradInput& grad, const RasterSettings& settings) {
+  const int W = s.width, H = s.height;
+  const int D = s.semantics_rendered ? s.D : 0;
+  raster::check_grad_image(grad.color, "color", W, H, 3);
+  raster::check_grad_image(grad.depth, "depth", W, H, 1);
+  raster::check_grad_image(grad.silhouette, "silhouette", W, H, 1);
+  if (s.semantics_rendered) raster::check_grad_image(grad.semantics, "semantics", W, H, D);
+  const size_t N = s.N;
+  Batch& b = batch_;
+
+  // (1) output gradients up, blend_backward.
+  auto t0 = Clock::now();
+  DeviceGradInput in;
+  if (upload_image(grad_color_, grad.color)) in.color = &grad_color_;
+  if (upload_image(grad_depth_, grad.depth)) in.depth = &grad_depth_;
+  if (upload_image(grad_silhouette_, grad.silhouette)) in.silhouette = &grad_silhouette_;
+  if (s.semantics_rendered && upload_image(grad_semantics_, grad.semantics)) in.semantics = &grad_semantics_;
+  record_blend(b, s, in, settings, &forward.last_index.data);
+  b.submit_and_wait();
+  MapGradients out;
+  out.blend_ms = ms_since(t0);
+
+  // (2) project_backward + pose_reduce, then the gradients down.
+  t0 = Clock::now();
+  record_project(b, s);
+  b.submit_and_wait();
   download_vector(out_means_, out.means, 3 * N);
   download_vector(out_log_radii_, out.log_radii, N);
   download_vector(out_colors_, out.colors, 3 * N);

@@ -28,6 +28,21 @@
 
 namespace hierslam::vk {
 
+/// dL/d(outputs) already on the device, in the layouts of RenderGradInput's images (null:
+/// a zero gradient). A device map optimizer's loss shaders write them.
+struct DeviceGradInput {
+  const Buffer* color = nullptr;
+  const Buffer* depth = nullptr;
+  const Buffer* silhouette = nullptr;
+  const Buffer* semantics = nullptr;
+};
+
+/// Where the backward pass leaves dL/d(parameters) (MapGradients' layouts; semantics only
+/// when the forward rendered them) and dL/dxi (6 floats).
+struct DeviceGradients {
+  const Buffer &means, &log_radii, &colors, &opacity_logits, &semantics, &pose;
+};
+
 class BackwardPass {
  public:
   explicit BackwardPass(std::shared_ptr<Context> ctx);
@@ -42,11 +57,23 @@ class BackwardPass {
   MapGradients run(VulkanState& state, const RenderResult& forward, const RenderGradInput& grad,
                    const RasterSettings& settings);
 
+  /// The backward stages recorded into `batch` (not submitted) for output gradients on the
+  /// device; the gradients stay there (gradients()). `last_index` is the forward's host image
+  /// when the caller has it (null: read from the device, and only on devices that blend in
+  /// windows of keys, where the number of windows depends on it).
+  void record(Batch& batch, VulkanState& state, const DeviceGradInput& grad,
+              const RasterSettings& settings, const std::vector<int32_t>* last_index = nullptr);
+  DeviceGradients gradients() const;
+
   /// The per-pixel pose Jacobian (PoseJacobian) of the forward pass that left `state`.
   PoseJacobian pose_jacobian(VulkanState& state, const RenderResult& forward, int stride);
 
  private:
   Kernel& blend_kernel(bool deterministic, bool cas);
+  // The two halves of record(): blend_backward (per tile), then project_backward + pose_reduce.
+  void record_blend(Batch& batch, VulkanState& state, const DeviceGradInput& grad,
+                    const RasterSettings& settings, const std::vector<int32_t>* last_index);
+  void record_project(Batch& batch, VulkanState& state);
 
   std::shared_ptr<Context> ctx_;
   std::unique_ptr<Kernel> blend_atomic_, blend_cas_, blend_records_;
@@ -57,6 +84,7 @@ class BackwardPass {
   Buffer out_means_, out_log_radii_, out_colors_, out_opacity_logits_, out_semantics_;
   Buffer pose_partials_, pose_;
   Buffer pixel_state_;  // T and P per pixel between the passes of the blend
+  bool deterministic_ = false;  // the mode of the blend last recorded (project_backward follows it)
   // The pose Jacobian (built on first use).
   std::unique_ptr<Kernel> pose_tangents_, pose_blend_;
   Buffer tangents_, jacobian_;

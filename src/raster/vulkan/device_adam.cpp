@@ -60,6 +60,15 @@ void DeviceAdam::step(Buffer& params, const Buffer& grads, size_t n, double lr) 
   batch.submit_and_wait();
 }
 
+void DeviceAdam::compact(Batch& batch, Compaction& compaction, uint32_t stride) {
+  if (n_ != size_t(compaction.count()) * stride)
+    throw Error("DeviceAdam: prune of " + std::to_string(compaction.count()) + " x " +
+                std::to_string(stride) + " parameters, state sized for " + std::to_string(n_));
+  compaction.record(batch, m_, stride);
+  compaction.record(batch, v_, stride);
+  n_ = size_t(compaction.kept()) * stride;
+}
+
 std::vector<float> DeviceAdam::first_moment() const {
   std::vector<float> out(n_);
   if (n_) m_.download(out.data(), n_ * sizeof(float));

@@ -13,6 +13,7 @@
 
 #include "raster/vulkan/batch.h"
 #include "raster/vulkan/buffer.h"
+#include "raster/vulkan/compaction.h"
 #include "raster/vulkan/kernel.h"
 
 namespace hierslam::vk {
@@ -34,6 +35,10 @@ class DeviceAdam {
   void step(Batch& batch, Buffer& params, const Buffer& grads, size_t n, double lr);
   /// The same, submitted and waited for.
   void step(Buffer& params, const Buffer& grads, size_t n, double lr);
+
+  /// Records the compaction of the moments by `compaction`'s last select() (a device prune;
+  /// `stride` parameters per Gaussian); size() becomes the survivors'.
+  void compact(Batch& batch, Compaction& compaction, uint32_t stride);
 
   size_t size() const { return n_; }
   int steps() const { return t_; }

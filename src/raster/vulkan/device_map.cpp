@@ -1,7 +1,10 @@
 // The resident map: chunked diff against a host shadow, upload of the chunks that differ.
 #include <algorithm>
 #include <cstring>
+#include <string>
 #include <vector>
+
+#include <hierslam/error.h>
 
 #include "raster/vulkan/device_state.h"
 
@@ -68,6 +71,39 @@ void DeviceMap::sync(const GaussianMap& map) {
   sent += sync_buffer(semantics, shadows_[4], map.semantics(), size_t(D) * N);
   last_upload_ = sent;
   total_upload_ += sent;
+}
+
+void DeviceMap::download(GaussianMap& map) {
+  const size_t N = count_;
+  const int D = semantic_dims_;
+  if (map.semantic_dims() != D)
+    throw Error("vulkan map download: the map has " + std::to_string(map.semantic_dims()) +
+                " semantic dims, the device copy " + std::to_string(D));
+  map.resize(N);
+  Buffer* buffers[5] = {&means, &log_radii, &colors, &opacity_logits, &semantics};
+  float* dst[5] = {map.means(), map.log_radii(), map.colors(), map.opacity_logits(), map.semantics()};
+  const size_t floats[5] = {3 * N, N, 3 * N, N, size_t(D) * N};
+  for (int k = 0; k < 5; ++k) {
+    const size_t bytes = floats[k] * sizeof(float);
+    if (bytes) buffers[k]->download(dst[k], bytes);
+    Shadow& sh = shadows_[size_t(k)];
+    sh.bytes.assign(reinterpret_cast<const unsigned char*>(dst[k]),
+                    reinterpret_cast<const unsigned char*>(dst[k]) + bytes);
+    sh.valid = true;
+  }
+}
+
+void DeviceMap::compact(Batch& batch, Compaction& compaction) {
+  if (compaction.count() != count_)
+    throw Error("vulkan prune: flags for " + std::to_string(compaction.count()) + " Gaussians, map of " +
+                std::to_string(count_));
+  compaction.record(batch, means, 3);
+  compaction.record(batch, log_radii, 1);
+  compaction.record(batch, colors, 3);
+  compaction.record(batch, opacity_logits, 1);
+  compaction.record(batch, semantics, uint32_t(semantic_dims_));
+  count_ = compaction.kept();
+  for (Shadow& sh : shadows_) sh.valid = false;
 }
 
 VulkanState::VulkanState(std::shared_ptr<Context> c, std::shared_ptr<DeviceMap> m)

@@ -24,6 +24,7 @@
 
 #include "raster/raster_state.h"
 #include "raster/vulkan/buffer.h"
+#include "raster/vulkan/compaction.h"
 
 namespace hierslam::vk {
 
@@ -53,6 +54,14 @@ class DeviceMap {
   /// 1 log_radii, 2 colors, 3 opacity_logits, 4 semantics), e.g. a device Adam step: the next
   /// sync() then uploads that buffer whole.
   void invalidate(int which);
+
+  /// Makes `map` equal to the device copy (after device kernels changed it: a device map
+  /// optimizer's iterations and prunes); the shadows then describe it, so the next sync() of
+  /// the same map sends nothing.
+  void download(GaussianMap& map);
+  /// Records the compaction of every buffer by `compaction`'s last select() (a device prune);
+  /// count() becomes the survivors'. The shadows no longer describe the device copy.
+  void compact(Batch& batch, Compaction& compaction);
 
   size_t count() const { return count_; }
   int semantic_dims() const { return semantic_dims_; }

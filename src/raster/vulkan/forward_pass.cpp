@@ -11,6 +11,7 @@
 
 #include <hierslam/error.h>
 
+#include "raster/input_checks.h"
 #include "raster/raster_constants.h"
 
 namespace hierslam::vk {
@@ -27,6 +28,20 @@ void download_image(const Buffer& b, ImageF& im, int w, int h, int c) {
 }
 
 }  // namespace
+
+CameraPush camera_push(const Camera& camera, const RasterSettings& settings) {
+  raster::check_camera(camera);
+  const Intrinsics& k = camera.intrinsics;
+  CameraPush c{};
+  c.fx = float(k.fx), c.fy = float(k.fy), c.cx = float(k.cx), c.cy = float(k.cy);
+  c.width = uint32_t(k.width), c.height = uint32_t(k.height);
+  for (int r = 0; r < 3; ++r) {
+    for (int col = 0; col < 3; ++col) c.R[3 * r + col] = float(camera.world_to_camera(r, col));
+    c.t[r] = float(camera.world_to_camera(r, 3));
+  }
+  c.near_plane = settings.near_plane;
+  return c;
+}
 
 uint32_t ForwardPass::blend_window(int render_dims) const {
   // Lavapipe ends an invocation's loops after 65535 iterations in all. Measured: about 2 per
@@ -52,7 +67,7 @@ ForwardPass::ForwardPass(std::shared_ptr<Context> ctx)
       sort_(ctx),
       batch_(ctx) {}
 
-void ForwardPass::run(VulkanState& s, bool render_semantics, RenderResult& out) {
+void ForwardPass::run(VulkanState& s, bool render_semantics, RenderResult& out, bool download_images) {
   const DeviceMap& map = *s.map;
   const size_t N = map.count();
   if (N >= std::numeric_limits<uint32_t>::max())
@@ -167,14 +182,16 @@ void ForwardPass::run(VulkanState& s, bool render_semantics, RenderResult& out) 
   b.submit_and_wait();
 
   const int W = s.width, H = s.height;
-  download_image(s.color, out.color, W, H, 3);
-  download_image(s.depth, out.depth, W, H, 1);
-  download_image(s.silhouette, out.silhouette, W, H, 1);
-  if (RD) download_image(s.semantics, out.semantics, W, H, RD);
-  else out.semantics = ImageF();
-  download_image(s.final_T, out.final_T, W, H, 1);
-  out.last_index = ImageI32(W, H, 1);
-  s.last_index.download(out.last_index.data.data(), 4 * pixels);
+  if (download_images) {
+    download_image(s.color, out.color, W, H, 3);
+    download_image(s.depth, out.depth, W, H, 1);
+    download_image(s.silhouette, out.silhouette, W, H, 1);
+    if (RD) download_image(s.semantics, out.semantics, W, H, RD);
+    else out.semantics = ImageF();
+    download_image(s.final_T, out.final_T, W, H, 1);
+    out.last_index = ImageI32(W, H, 1);
+    s.last_index.download(out.last_index.data.data(), 4 * pixels);
+  }
   std::vector<uint32_t> tile_pairs(s.tiles);
   s.tile_pairs.download(tile_pairs.data(), 4 * s.tiles);
   out.stats.blend_ms = ms_since(t0);

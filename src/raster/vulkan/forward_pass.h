@@ -13,13 +13,18 @@
 
 namespace hierslam::vk {
 
+/// The camera as the shaders' push constants (checked as every backend checks it).
+CameraPush camera_push(const Camera& camera, const RasterSettings& settings);
+
 class ForwardPass {
  public:
   explicit ForwardPass(std::shared_ptr<Context> ctx);
 
   /// Runs the stages for the map in `state.map` (already synced) and the camera in
-  /// `state.camera`, fills `state`'s buffers and counts, and writes the images and stats of `out`.
-  void run(VulkanState& state, bool render_semantics, RenderResult& out);
+  /// `state.camera`, fills `state`'s buffers and counts, and writes the stats of `out` and,
+  /// with `download_images`, its images (without, they stay on the device only: a device
+  /// map optimizer's iteration).
+  void run(VulkanState& state, bool render_semantics, RenderResult& out, bool download_images = true);
 
  private:
   /// Keys of each tile list blended per dispatch (see blend_forward.comp, "Windows").

@@ -7,25 +7,12 @@
 #include <hierslam/rasterizer.h>
 
 #include "raster/vulkan/backward_pass.h"
+#include "raster/vulkan/device_map_optimizer.h"
 #include "raster/input_checks.h"
 #include "raster/vulkan/forward_pass.h"
 
 namespace hierslam {
 namespace {
-
-vk::CameraPush camera_of(const Camera& camera, const RasterSettings& settings) {
-  raster::check_camera(camera);
-  const Intrinsics& k = camera.intrinsics;
-  vk::CameraPush c{};
-  c.fx = float(k.fx), c.fy = float(k.fy), c.cx = float(k.cx), c.cy = float(k.cy);
-  c.width = uint32_t(k.width), c.height = uint32_t(k.height);
-  for (int r = 0; r < 3; ++r) {
-    for (int col = 0; col < 3; ++col) c.R[3 * r + col] = float(camera.world_to_camera(r, col));
-    c.t[r] = float(camera.world_to_camera(r, 3));
-  }
-  c.near_plane = settings.near_plane;
-  return c;
-}
 
 class VulkanRasterizer final : public Rasterizer {
  public:
@@ -36,7 +23,7 @@ class VulkanRasterizer final : public Rasterizer {
 
   RenderResult forward(const GaussianMap& map, const Camera& camera,
                        const RasterSettings& settings) override {
-    const vk::CameraPush cam = camera_of(camera, settings);
+    const vk::CameraPush cam = vk::camera_push(camera, settings);
     map_->sync(map);
     // Reuse the buffers of a state whose result has been dropped (a frame loop keeps at most
     // the previous one alive while rendering the next).
@@ -67,6 +54,12 @@ class VulkanRasterizer final : public Rasterizer {
     return backward_pass().pose_jacobian(state, fwd, stride);
   }
 
+  std::unique_ptr<MapOptimizer> device_map_optimizer(const GaussianMap& map, const RasterSettings& settings,
+                                                     const MapLossWeights& loss,
+                                                     const MapAdamSettings& adam) override {
+    return vk::make_device_map_optimizer(ctx_, map_, forward_, backward_pass(), map, settings, loss, adam);
+  }
+
  private:
   // Made on first use: forward-only users (rendering) do not build the adjoint pipelines.
   vk::BackwardPass& backward_pass() {
@@ -80,7 +73,7 @@ class VulkanRasterizer final : public Rasterizer {
     // backend's own scratch, so handing them out mutable is safe.
     auto* state = dynamic_cast<const vk::VulkanState*>(fwd.state.get());
     if (!state) throw Error(std::string("rasterizer ") + what + ": the forward result is not from the vulkan backend");
-    const vk::CameraPush cam = camera_of(camera, settings);
+    const vk::CameraPush cam = vk::camera_push(camera, settings);
     if (state->N != map.size() || state->width != int(cam.width) || state->height != int(cam.height))
       throw Error(std::string("rasterizer ") + what + ": map or image size changed since the forward pass");
     // No map sync here: the interface requires the map of the forward pass, which is on the

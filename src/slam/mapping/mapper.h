@@ -1,6 +1,7 @@
 #pragma once
 // Mapping: densify the map where a frame shows what it does not explain, then optimise the
 // map over a window of frames with fixed poses.
+#include <memory>
 #include <vector>
 
 #include <hierslam/rasterizer.h>
@@ -25,6 +26,7 @@ struct WindowView {
 
 struct MappingStats {
   int iterations = 0;
+  bool on_device = false;  // the iterations ran on the rasterizer's device (a device MapOptimizer)
   size_t pruned = 0;
   double final_loss = 0;
   double semantic_loss = 0;
@@ -42,9 +44,21 @@ MappingStats optimize_map(GaussianMap& map, const std::vector<WindowView>& windo
                           double scene_radius, uint64_t seed, int frame_index,
                           SemanticTrainer* semantics = nullptr);
 
-/// Flags the Gaussians with opacity below config.prune_opacity or radius above
-/// config.prune_radius_factor x scene_radius.
-std::vector<unsigned char> prune_flags(const GaussianMap& map, const MappingConfig& config,
-                                       double scene_radius);
+/// The map optimizer of a mapping step: the rasterizer's device optimizer when it has one
+/// (unless HIERSLAM_HOST_MAPPING=1 forces the host loop), else the host loop
+/// (host_map_optimizer.h). `on_device` (may be null) says which.
+std::unique_ptr<MapOptimizer> make_map_optimizer(GaussianMap& map, Rasterizer& rasterizer,
+                                                 const MappingConfig& config, bool semantics,
+                                                 bool* on_device = nullptr);
+/// Whether HIERSLAM_HOST_MAPPING (set, not "0") asks for the host mapping loop on every backend.
+bool host_mapping_forced();
+
+/// The prune predicate's thresholds: opacity logit below max_opacity_logit (opacity below
+/// config.prune_opacity) or log radius above max_log_radius (radius above
+/// config.prune_radius_factor x scene_radius).
+struct PruneThresholds {
+  float max_opacity_logit, max_log_radius;
+};
+PruneThresholds prune_thresholds(const MappingConfig& config, double scene_radius);
 
 }  // namespace hierslam::slam

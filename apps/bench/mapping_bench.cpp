@@ -1,0 +1,121 @@
+// hierslam_bench mapping: the cost of a mapping iteration per backend, measured in one process
+// so that ratios compare like with like on a shared machine. For each repetition and each
+// variant (interleaved), a fresh SlamSystem seeds its map from frame 0 of a generated room and
+// runs one mapping step of --iterations iterations. Variants: each backend of --backend with
+// its own map optimizer (the device loop for Vulkan), and for Vulkan also the host loop
+// (HIERSLAM_HOST_MAPPING=1: the device renders and differentiates, the host computes the loss
+// and runs Adam, the images and gradients cross over every iteration).
+#include "bench/mapping_bench.h"
+
+#include <omp.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <hierslam/error.h>
+#include <hierslam/rasterizer.h>
+#include <hierslam/slam.h>
+#include <hierslam/synth.h>
+
+#include "common/cli.h"
+#include "common/util.h"
+
+namespace hierslam::bench {
+namespace {
+
+struct Variant {
+  std::string backend;
+  bool host_loop;
+  std::string label() const { return backend + (host_loop ? " host-loop" : ""); }
+};
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+}  // namespace
+
+int run_mapping_bench(int argc, char** argv) {
+  cli::Parser args("hierslam_bench mapping",
+                   "Times a mapping step (seeded from frame 0 of a generated room) per backend; "
+                   "for Vulkan both the device loop and the host loop. Prints one JSON line per "
+                   "variant and one with the ratios.");
+  args.command({"mapping"}, "mapping: time a mapping iteration per backend");
+  args.option("--width", "W", "image width (the resolution mapped)", "300");
+  args.option("--height", "H", "image height", "170");
+  args.option("--config", "FILE", "SLAM config (mapping settings)", "configs/replica_fast.json");
+  args.option("--backend", "LIST", "backends, comma separated: cpu, vulkan, vulkan:<device>, auto", "cpu,vulkan");
+  args.option("--iterations", "N", "mapping iterations per step", "10");
+  args.option("--repeat", "R", "repetitions per variant (medians are reported)", "3");
+  args.option("--seed", "S", "seed of the generated room", "1");
+  args.parse(argc, argv);
+  const int W = int(args.get_int("--width")), H = int(args.get_int("--height"));
+  const int iterations = int(args.get_int("--iterations")), repeat = int(args.get_int("--repeat"));
+  if (W < 16 || H < 16 || W > 16384 || H > 16384) args.fail("--width/--height must be in 16..16384");
+  if (iterations < 1) args.fail("--iterations must be at least 1");
+  if (repeat < 1) args.fail("--repeat must be at least 1");
+
+  try {
+    SlamConfig config = load_slam_config(args.get("--config"));
+    config.mapping.first_frame_iterations = iterations;
+    SynthOptions so;
+    so.width = W, so.height = H, so.frames = 30, so.seed = uint64_t(args.get_int("--seed"));
+    const SynthScene scene(so);
+    const Frame first = scene.frame(0);
+
+    std::vector<Variant> variants;
+    for (const std::string& b : split_list(args.get("--backend"))) {
+      variants.push_back({b, false});
+      if (b.rfind("vulkan", 0) == 0) variants.push_back({b, true});
+    }
+    if (variants.empty()) args.fail("--backend lists no backend");
+    std::map<std::string, std::vector<double>> ms;
+    std::map<std::string, std::string> names;
+    std::map<std::string, size_t> gaussians;
+    for (int r = 0; r < repeat; ++r) {
+      for (const Variant& v : variants) {
+        if (v.host_loop) setenv("HIERSLAM_HOST_MAPPING", "1", 1);
+        else unsetenv("HIERSLAM_HOST_MAPPING");
+        std::string note;
+        SlamSystem slam(config, scene.intrinsics(), make_rasterizer(v.backend, &note), 0);
+        if (!note.empty() && r == 0) std::fprintf(stderr, "hierslam_bench: %s\n", note.c_str());
+        slam.track(first);
+        const FrameReport mapped = slam.map_step();
+        unsetenv("HIERSLAM_HOST_MAPPING");
+        ms[v.label()].push_back(1000.0 * mapped.mapping_seconds / std::max(1, mapped.mapping_iterations));
+        names[v.label()] = slam.rasterizer().name();
+        gaussians[v.label()] = slam.map().size();
+        std::fprintf(stderr, "[bench] repetition %d/%d, %s: mapping %.1f ms/iter\n", r + 1, repeat,
+                     v.label().c_str(), ms[v.label()].back());
+      }
+    }
+    for (const Variant& v : variants)
+      std::printf("{\"variant\": \"%s\", \"backend\": \"%s\", \"loop\": \"%s\", \"gaussians\": %zu, "
+                  "\"pixels\": %d, \"mapping_ms_per_iter\": %.2f, \"iterations\": %d, \"threads\": %d, "
+                  "\"repeat\": %d}\n",
+                  v.label().c_str(), names[v.label()].c_str(),
+                  v.host_loop || names[v.label()] == "cpu" ? "host" : "device", gaussians[v.label()],
+                  W * H, cli::median(ms[v.label()]), iterations, omp_get_max_threads(), repeat);
+    for (const Variant& v : variants)
+      if (v.host_loop) {
+        const std::string device = Variant{v.backend, false}.label();
+        std::printf("{\"%s_device_over_host_loop\": %.3f}\n", v.backend.c_str(),
+                    cli::median(ms[device]) / cli::median(ms[v.label()]));
+      }
+  } catch (const std::exception& e) {
+    std::cerr << "hierslam_bench mapping: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace hierslam::bench

@@ -1,0 +1,44 @@
+// Device pruning: flags, scan, compaction (see compaction.h).
+#include "raster/vulkan/compaction.h"
+
+#include <string>
+
+#include <hierslam/error.h>
+
+namespace hierslam::vk {
+
+Compaction::Compaction(std::shared_ptr<Context> ctx)
+    : ctx_(ctx), flags_(ctx, "prune_flags"), compact_(ctx, "compact"), scan_(ctx),
+      keep_(ctx, "prune keep flags"), offsets_(ctx, "prune offsets"), scratch_(ctx, "compaction scratch") {}
+
+uint32_t Compaction::select(const Buffer& means, const Buffer& log_radii, const Buffer& opacity_logits,
+                            uint32_t count, float max_opacity_logit, float max_log_radius) {
+  count_ = count;
+  keep_.ensure(size_t(count) * 4);
+  offsets_.ensure(size_t(count + 1) * 4);
+  Batch b(ctx_);
+  struct {
+    uint32_t count;
+    float max_opacity_logit, max_log_radius;
+  } push{count, max_opacity_logit, max_log_radius};
+  b.dispatch_items(flags_, {&means, &log_radii, &opacity_logits, &keep_}, push, count);
+  scan_.record(b, keep_, offsets_, count, count + 1);
+  b.submit_and_wait();
+  offsets_.download(&kept_, 4, size_t(count) * 4);  // offsets[count] = survivors
+  return kept_;
+}
+
+void Compaction::record(Batch& b, Buffer& buffer, uint32_t stride) {
+  const size_t values = size_t(count_) * stride;
+  if (values == 0 || kept_ == count_) return;
+  if (values > 0xffffffffull)
+    throw Error("vulkan prune: '" + buffer.name() + "' holds more than 2^32 values");
+  scratch_.ensure(values * sizeof(float));
+  struct {
+    uint32_t values, stride;
+  } push{uint32_t(values), stride};
+  b.dispatch_items(compact_, {&keep_, &offsets_, &buffer, &scratch_}, push, values);
+  b.copy(scratch_, buffer, size_t(kept_) * stride * sizeof(float));
+}
+
+}  // namespace hierslam::vk

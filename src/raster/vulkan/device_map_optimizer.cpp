@@ -1,0 +1,171 @@
+// The Vulkan map optimizer (device_map_optimizer.h).
+#include "raster/vulkan/device_map_optimizer.h"
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <hierslam/error.h>
+
+#include "raster/vulkan/compaction.h"
+#include "raster/vulkan/device_adam.h"
+#include "raster/vulkan/mapping_loss.h"
+
+namespace hierslam::vk {
+namespace {
+
+class DeviceMapOptimizer final : public MapOptimizer {
+ public:
+  DeviceMapOptimizer(std::shared_ptr<Context> ctx, std::shared_ptr<DeviceMap> device_map,
+                     ForwardPass& forward, BackwardPass& backward, const GaussianMap& map,
+                     const RasterSettings& settings, const MapLossWeights& loss,
+                     const MapAdamSettings& adam)
+      : ctx_(ctx), map_(device_map), forward_(forward), backward_(backward),
+        state_(std::make_shared<VulkanState>(ctx, device_map)), settings_(settings), adam_(adam),
+        loss_(ctx), compaction_(ctx), batch_(ctx), grad_color_(ctx, "mapping dL/dcolor"),
+        grad_depth_(ctx, "mapping dL/ddepth"), grad_semantics_(ctx, "mapping dL/dsemantics"),
+        loss_values_(ctx, "mapping loss") {
+    weights_.depth = float(loss.depth);
+    weights_.color = float(loss.color);
+    weights_.ssim = float(loss.ssim);
+    map_->sync(map);
+    // From here on the device copy runs ahead of every host copy: a sync() before finish()
+    // (which the interface forbids) must then upload everything rather than trust the shadows.
+    for (int k = 0; k < 5; ++k) map_->invalidate(k);
+    DeviceAdamSettings as;
+    as.beta1 = adam.beta1;
+    as.beta2 = adam.beta2;
+    as.eps = adam.eps;
+    const size_t N = map.size(), D = size_t(map.semantic_dims());
+    const size_t sizes[5] = {3 * N, N, 3 * N, N, D * N};
+    for (int k = 0; k < 5; ++k) {
+      groups_[k] = std::make_unique<DeviceAdam>(ctx, as);
+      groups_[k]->reset(sizes[k]);
+    }
+    loss_values_.ensure(sizeof(float));
+  }
+
+  int add_view(const ImageF& color, const ImageF& depth, const Camera& camera) override {
+    auto v = std::make_unique<View>(ctx_);
+    v->camera = camera_push(camera, settings_);
+    const int W = int(v->camera.width), H = int(v->camera.height);
+    auto check = [&](const ImageF& im, int channels, const char* what) {
+      if (im.width != W || im.height != H || im.channels != channels)
+        throw Error(std::string("map optimizer: view ") + std::to_string(views_.size()) + " " + what +
+                    " is " + std::to_string(im.width) + "x" + std::to_string(im.height) + "x" +
+                    std::to_string(im.channels) + ", the camera's image is " + std::to_string(W) + "x" +
+                    std::to_string(H) + "x" + std::to_string(channels));
+    };
+    check(color, 3, "colour");
+    check(depth, 1, "depth");
+    for (float d : depth.data) v->valid_depth += d > 0 && std::isfinite(d);
+    v->color.ensure(color.data.size() * sizeof(float));
+    v->color.upload(color.data.data(), color.data.size() * sizeof(float));
+    v->depth.ensure(depth.data.size() * sizeof(float));
+    v->depth.upload(depth.data.data(), depth.data.size() * sizeof(float));
+    views_.push_back(std::move(v));
+    return int(views_.size()) - 1;
+  }
+
+  double iterate(int view, const SemanticLossFn& semantic_loss) override {
+    if (view < 0 || size_t(view) >= views_.size())
+      throw Error("map optimizer: view " + std::to_string(view) + " of " + std::to_string(views_.size()));
+    const View& v = *views_[size_t(view)];
+    VulkanState& s = *state_;
+    s.camera = v.camera;
+    RenderResult r;
+    forward_.run(s, settings_.render_semantics, r, /*download_images=*/false);
+    const int W = s.width, H = s.height;
+
+    DeviceGradInput in;
+    in.color = &grad_color_;
+    in.depth = &grad_depth_;
+    double semantic = 0;
+    if (semantic_loss && s.semantics_rendered) {
+      // The one round trip left: the semantic loss (with F's training) runs on the host.
+      ImageF rendered(W, H, s.D), grad;
+      s.semantics.download(rendered.data.data(), rendered.data.size() * sizeof(float));
+      semantic = semantic_loss(rendered, &grad);
+      if (grad.width != W || grad.height != H || grad.channels != s.D)
+        throw Error("map optimizer: the semantic loss's gradient is " + std::to_string(grad.width) + "x" +
+                    std::to_string(grad.height) + "x" + std::to_string(grad.channels) + ", not " +
+                    std::to_string(W) + "x" + std::to_string(H) + "x" + std::to_string(s.D));
+      grad_semantics_.ensure(grad.data.size() * sizeof(float));
+      grad_semantics_.upload(grad.data.data(), grad.data.size() * sizeof(float));
+      in.semantics = &grad_semantics_;
+    }
+
+    // One batch: loss and its gradient, the backward stages, the Adam updates.
+    Batch& b = batch_;
+    loss_.record(b, s.color, s.depth, v.color, v.depth, W, H, v.valid_depth, weights_, grad_color_,
+                 grad_depth_, loss_values_, 0);
+    backward_.record(b, s, in, settings_);
+    const DeviceGradients g = backward_.gradients();
+    const size_t N = s.N, D = size_t(s.D);
+    groups_[0]->step(b, map_->means, g.means, 3 * N, adam_.lr_means);
+    groups_[1]->step(b, map_->log_radii, g.log_radii, N, adam_.lr_log_radii);
+    groups_[2]->step(b, map_->colors, g.colors, 3 * N, adam_.lr_colors);
+    groups_[3]->step(b, map_->opacity_logits, g.opacity_logits, N, adam_.lr_opacity);
+    // As the host loop: the semantic group steps whenever the channels were rendered.
+    if (s.semantics_rendered) groups_[4]->step(b, map_->semantics, g.semantics, D * N, adam_.lr_semantics);
+    b.submit_and_wait();
+    float loss = 0;
+    loss_values_.download(&loss, sizeof loss);
+    return double(loss) + semantic;
+  }
+
+  size_t prune(float max_opacity_logit, float max_log_radius) override {
+    const uint32_t N = uint32_t(map_->count());
+    if (N == 0) return 0;
+    const uint32_t kept = compaction_.select(map_->means, map_->log_radii, map_->opacity_logits, N,
+                                             max_opacity_logit, max_log_radius);
+    if (kept == N) return 0;
+    Batch b(ctx_);
+    map_->compact(b, compaction_);
+    const uint32_t strides[5] = {3, 1, 3, 1, uint32_t(map_->semantic_dims())};
+    for (int k = 0; k < 5; ++k) groups_[k]->compact(b, compaction_, strides[k]);
+    b.submit_and_wait();
+    return N - kept;
+  }
+
+  size_t size() const override { return map_->count(); }
+
+  void finish(GaussianMap& map) override { map_->download(map); }
+
+ private:
+  struct View {
+    explicit View(std::shared_ptr<Context> ctx) : color(ctx, "view colour"), depth(ctx, "view depth") {}
+    Buffer color, depth;
+    CameraPush camera{};
+    uint32_t valid_depth = 0;  // pixels with depth > 0 and finite: the depth mean's divisor
+  };
+
+  std::shared_ptr<Context> ctx_;
+  std::shared_ptr<DeviceMap> map_;
+  ForwardPass& forward_;
+  BackwardPass& backward_;
+  std::shared_ptr<VulkanState> state_;
+  RasterSettings settings_;
+  MapAdamSettings adam_;
+  MappingLossWeights weights_;
+  MappingLoss loss_;
+  Compaction compaction_;
+  Batch batch_;
+  std::unique_ptr<DeviceAdam> groups_[5];  // means, log_radii, colors, opacity_logits, semantics
+  Buffer grad_color_, grad_depth_, grad_semantics_, loss_values_;
+  std::vector<std::unique_ptr<View>> views_;
+};
+
+}  // namespace
+
+std::unique_ptr<MapOptimizer> make_device_map_optimizer(std::shared_ptr<Context> ctx,
+                                                        std::shared_ptr<DeviceMap> device_map,
+                                                        ForwardPass& forward, BackwardPass& backward,
+                                                        const GaussianMap& map,
+                                                        const RasterSettings& settings,
+                                                        const MapLossWeights& loss,
+                                                        const MapAdamSettings& adam) {
+  return std::make_unique<DeviceMapOptimizer>(ctx, device_map, forward, backward, map, settings, loss, adam);
+}
+
+}  // namespace hierslam::vk

@@ -1,0 +1,139 @@
+// The host map optimizer: the mapping iteration as src/losses and src/optim compute it.
+#include "slam/mapping/host_map_optimizer.h"
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <hierslam/error.h>
+#include <hierslam/losses.h>
+
+#include "optim/adam.h"
+
+namespace hierslam::slam {
+namespace {
+
+// (1 - s) * mean L1 + s * (1 - SSIM) and its gradient (the reference's s is 0.2).
+double color_l1_ssim_loss(const ImageF& rendered, const ImageF& observed, double s, ImageF* grad) {
+  ImageF g_l1, g_ssim;
+  const double l1 = l1_loss(rendered, observed, Reduction::kMean, {}, &g_l1);
+  const double ssim = s > 0 ? mean_ssim(rendered, observed, {}, &g_ssim) : 1.0;
+  *grad = std::move(g_l1);
+  const float a = float(1 - s), b = float(s);
+  for (size_t i = 0; i < grad->data.size(); ++i)
+    grad->data[i] = a * grad->data[i] - (s > 0 ? b * g_ssim.data[i] : 0.f);
+  return (1 - s) * l1 + s * (1 - ssim);
+}
+
+// One Adam per parameter group, as the reference's per-parameter learning rates.
+struct GroupAdams {
+  optim::Adam means, log_radii, colors, opacity, semantics;
+
+  GroupAdams(const GaussianMap& map, const MapAdamSettings& a)
+      : means(settings_of(a)), log_radii(settings_of(a)), colors(settings_of(a)),
+        opacity(settings_of(a)), semantics(settings_of(a)) {
+    const size_t n = map.size();
+    means.reset(3 * n);
+    log_radii.reset(n);
+    colors.reset(3 * n);
+    opacity.reset(n);
+    semantics.reset(size_t(map.semantic_dims()) * n);
+  }
+  static optim::AdamSettings settings_of(const MapAdamSettings& a) {
+    optim::AdamSettings s;
+    s.beta1 = a.beta1;
+    s.beta2 = a.beta2;
+    s.eps = a.eps;
+    return s;
+  }
+
+  void step(GaussianMap& map, const MapGradients& g, const MapAdamSettings& a) {
+    const size_t n = map.size();
+    means.step(map.means(), g.means.data(), 3 * n, a.lr_means);
+    log_radii.step(map.log_radii(), g.log_radii.data(), n, a.lr_log_radii);
+    colors.step(map.colors(), g.colors.data(), 3 * n, a.lr_colors);
+    opacity.step(map.opacity_logits(), g.opacity_logits.data(), n, a.lr_opacity);
+    if (map.semantic_dims() && !g.semantics.empty())
+      semantics.step(map.semantics(), g.semantics.data(), size_t(map.semantic_dims()) * n,
+                     a.lr_semantics);
+  }
+
+  void remove_if(const std::vector<unsigned char>& flags, int D) {
+    means.remove_if(flags, 3);
+    log_radii.remove_if(flags, 1);
+    colors.remove_if(flags, 3);
+    opacity.remove_if(flags, 1);
+    semantics.remove_if(flags, size_t(D));
+  }
+};
+
+class HostMapOptimizer final : public MapOptimizer {
+ public:
+  HostMapOptimizer(GaussianMap& map, Rasterizer& rasterizer, const RasterSettings& settings,
+                   const MapLossWeights& loss, const MapAdamSettings& adam)
+      : map_(map), rasterizer_(rasterizer), settings_(settings), loss_(loss), adam_(adam),
+        groups_(map, adam) {}
+
+  int add_view(const ImageF& color, const ImageF& depth, const Camera& camera) override {
+    views_.push_back({&color, &depth, camera});
+    return int(views_.size()) - 1;
+  }
+
+  double iterate(int view, const SemanticLossFn& semantic_loss) override {
+    if (view < 0 || size_t(view) >= views_.size())
+      throw Error("map optimizer: view " + std::to_string(view) + " of " + std::to_string(views_.size()));
+    const View& v = views_[size_t(view)];
+    const RenderResult r = rasterizer_.forward(map_, v.camera, settings_);
+    RenderGradInput grad;
+    const double depth_loss = depth_l1_loss(r.depth, *v.depth, Reduction::kMean, {}, &grad.depth);
+    const double color_loss = color_l1_ssim_loss(r.color, *v.color, loss_.ssim, &grad.color);
+    for (float& g : grad.depth.data) g *= float(loss_.depth);
+    for (float& g : grad.color.data) g *= float(loss_.color);
+    double total = loss_.depth * depth_loss + loss_.color * color_loss;
+    if (semantic_loss && !r.semantics.empty()) total += semantic_loss(r.semantics, &grad.semantics);
+    const MapGradients g = rasterizer_.backward(map_, v.camera, settings_, r, grad);
+    groups_.step(map_, g, adam_);
+    return total;
+  }
+
+  size_t prune(float max_opacity_logit, float max_log_radius) override {
+    std::vector<unsigned char> flags(map_.size(), 0);
+    for (size_t i = 0; i < map_.size(); ++i)
+      flags[i] = map_.opacity_logits()[i] < max_opacity_logit || map_.log_radii()[i] > max_log_radius ||
+                 !std::isfinite(map_.means()[3 * i]) || !std::isfinite(map_.log_radii()[i]);
+    const size_t removed = map_.remove_if(flags);
+    if (removed) groups_.remove_if(flags, map_.semantic_dims());
+    return removed;
+  }
+
+  size_t size() const override { return map_.size(); }
+
+  void finish(GaussianMap& map) override {
+    if (&map != &map_) throw Error("host map optimizer: finish() on another map than it optimised");
+  }
+
+ private:
+  struct View {
+    const ImageF* color;
+    const ImageF* depth;
+    Camera camera;
+  };
+  GaussianMap& map_;
+  Rasterizer& rasterizer_;
+  RasterSettings settings_;
+  MapLossWeights loss_;
+  MapAdamSettings adam_;
+  GroupAdams groups_;
+  std::vector<View> views_;
+};
+
+}  // namespace
+
+std::unique_ptr<MapOptimizer> make_host_map_optimizer(GaussianMap& map, Rasterizer& rasterizer,
+                                                      const RasterSettings& settings,
+                                                      const MapLossWeights& loss,
+                                                      const MapAdamSettings& adam) {
+  return std::make_unique<HostMapOptimizer>(map, rasterizer, settings, loss, adam);
+}
+
+}  // namespace hierslam::slam

@@ -1,0 +1,234 @@
+// The Vulkan MapOptimizer (the mapping iteration on the device: loss, backward, Adam, prune)
+// against the host loop on the CPU backend, the reference: the same views, iterations and
+// prunes give the same losses, the same survivors and the same parameters. Skips without a
+// Vulkan device.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <hierslam/error.h>
+#include <hierslam/rasterizer.h>
+
+#include "slam/mapping/host_map_optimizer.h"
+#include "slam_scene.h"
+
+using namespace hierslam;
+
+namespace {
+
+std::unique_ptr<Rasterizer> vulkan_or_null(std::string& why) {
+  try {
+    return make_vulkan_rasterizer();
+  } catch (const Error& e) {
+    why = e.what();
+    return nullptr;
+  }
+}
+
+struct Views {
+  std::vector<Frame> frames;
+  std::vector<Camera> cameras;
+};
+
+Views views_of(const SynthScene& scene, int count) {
+  Views v;
+  for (int i = 0; i < count; ++i) {
+    v.frames.push_back(scene.frame(size_t(i)));
+    v.cameras.push_back(Camera{v.frames.back().intrinsics, se3_inverse(*v.frames.back().gt_camera_to_world)});
+  }
+  // A hole in the depth of the last view and a NaN: pixels without a valid observation.
+  ImageF& d = v.frames.back().depth;
+  for (int y = 10; y < 20; ++y)
+    for (int x = 5; x < 25; ++x) d.at(x, y, 0) = 0.f;
+  d.at(30, 30, 0) = std::numeric_limits<float>::quiet_NaN();
+  return v;
+}
+
+// The map of frame 0 with Gaussians the prunes must remove: faint, huge, NaN.
+GaussianMap map_to_optimise(const SynthScene& scene, int semantic_dims) {
+  GaussianMap seeded = hierslam::testing::seeded_map(scene, 0.f);
+  GaussianMap map(semantic_dims);
+  std::vector<float> emb(static_cast<size_t>(semantic_dims));
+  for (size_t i = 0; i < seeded.size(); ++i) {
+    for (int k = 0; k < semantic_dims; ++k) emb[size_t(k)] = 0.1f * float((i + size_t(k)) % 7) - 0.3f;
+    float logit = seeded.opacity_logits()[i], log_r = seeded.log_radii()[i];
+    float mean[3] = {seeded.means()[3 * i], seeded.means()[3 * i + 1], seeded.means()[3 * i + 2]};
+    if (i % 97 == 5) logit = -9.f;                 // opacity 1e-4 < 0.005
+    if (i % 131 == 7) log_r = std::log(5.f);       // radius 5 m > 0.1 x 2 m
+    if (i == 333) mean[0] = std::numeric_limits<float>::quiet_NaN();
+    map.add(mean, log_r, &seeded.colors()[3 * i], logit, emb.data());
+  }
+  return map;
+}
+
+// A stand-in semantic loss: 0.5 mean (s - t)^2 against a fixed target per channel.
+double semantic_l2(const ImageF& s, ImageF* grad) {
+  *grad = ImageF(s.width, s.height, s.channels);
+  double loss = 0;
+  const double n = double(s.data.size());
+  for (size_t i = 0; i < s.data.size(); ++i) {
+    const double t = 0.05 * double(i % size_t(s.channels)), r = double(s.data[i]) - t;
+    loss += 0.5 * r * r / n;
+    grad->data[i] = float(r / n);
+  }
+  return loss;
+}
+
+struct Outcome {
+  std::vector<double> losses;
+  std::vector<size_t> pruned;
+  GaussianMap map;
+};
+
+// `map`: the map the optimizer was made for (the host optimizer works on it in place).
+Outcome optimise(MapOptimizer& opt, GaussianMap& map, const Views& views, int iterations, bool semantics) {
+  Outcome out{{}, {}, GaussianMap(map.semantic_dims())};
+  for (size_t v = 0; v < views.frames.size(); ++v)
+    opt.add_view(views.frames[v].color, views.frames[v].depth, views.cameras[v]);
+  const float max_logit = float(std::log(0.005 / 0.995)), max_log_r = float(std::log(0.2));
+  for (int it = 0; it < iterations; ++it) {
+    out.losses.push_back(opt.iterate(it % int(views.frames.size()), semantics ? SemanticLossFn(semantic_l2) : SemanticLossFn()));
+    if (it == 0 || it == iterations / 2) out.pruned.push_back(opt.prune(max_logit, max_log_r));
+  }
+  opt.finish(map);
+  out.map = map;
+  return out;
+}
+
+// Adam moves a parameter by about lr per step whatever its gradient, so parameters are
+// compared in units of lr x steps: a missing or doubled step shows as a difference near 1.
+// Float gradients (atomics, SSIM in float) give tiny differences (measured on lavapipe: at
+// most 0.0008 lr x steps), except where a gradient is ~0 and its sign is noise; those are few.
+void expect_close_params(const float* dev, const float* cpu, size_t n, double lr, int steps,
+                         const char* what) {
+  const double unit = lr * steps;
+  size_t loose = 0;
+  double worst = 0;
+  size_t worst_at = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const double d = std::abs(double(dev[i]) - double(cpu[i])) / unit;
+    if (!(d <= 0.005)) ++loose;
+    if (!(d <= worst)) worst = d, worst_at = i;
+  }
+  EXPECT_LE(double(loose), 0.002 * double(n) + 1) << what << ": " << loose << " of " << n
+                                                   << " differ by more than 0.5 % of lr x steps";
+  EXPECT_LT(worst, 0.05) << what << "[" << worst_at << "] device " << dev[worst_at] << " cpu "
+                        << cpu[worst_at] << " (" << worst << " x lr x steps)";
+}
+
+void compare(const Outcome& dev, const Outcome& cpu, const MapAdamSettings& a, int steps) {
+  ASSERT_EQ(dev.pruned, cpu.pruned);
+  ASSERT_EQ(dev.map.size(), cpu.map.size());
+  ASSERT_EQ(dev.losses.size(), cpu.losses.size());
+  for (size_t i = 0; i < cpu.losses.size(); ++i)
+    EXPECT_NEAR(dev.losses[i], cpu.losses[i], 1e-4 * std::abs(cpu.losses[i])) << "iteration " << i;
+  const size_t N = cpu.map.size(), D = size_t(cpu.map.semantic_dims());
+  expect_close_params(dev.map.means(), cpu.map.means(), 3 * N, a.lr_means, steps, "means");
+  expect_close_params(dev.map.log_radii(), cpu.map.log_radii(), N, a.lr_log_radii, steps, "log_radii");
+  expect_close_params(dev.map.colors(), cpu.map.colors(), 3 * N, a.lr_colors, steps, "colors");
+  expect_close_params(dev.map.opacity_logits(), cpu.map.opacity_logits(), N, a.lr_opacity, steps, "opacity_logits");
+  if (D) expect_close_params(dev.map.semantics(), cpu.map.semantics(), D * N, a.lr_semantics, steps, "semantics");
+}
+
+class VulkanMapping : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    raster_ = vulkan_or_null(why_);
+    if (!raster_) GTEST_SKIP() << "no Vulkan device: " << why_;
+    // One OpenMP thread: the CPU reference does not depend on it and is spared a loaded
+    // machine's barrier waits.
+    threads_ = omp_get_max_threads();
+    omp_set_num_threads(1);
+  }
+  void TearDown() override {
+    if (raster_) omp_set_num_threads(threads_);
+  }
+  std::unique_ptr<Rasterizer> raster_;
+  std::string why_;
+  int threads_ = 1;
+};
+
+// Both optimizers on the same map, views and iterations.
+struct Pair {
+  Outcome cpu, dev;
+};
+Pair run_both(Rasterizer& vulkan, const GaussianMap& start, const Views& views, int iterations,
+              const RasterSettings& settings, bool semantics, const MapAdamSettings& adam = {}) {
+  const MapLossWeights loss;
+  auto cpu_raster = make_cpu_rasterizer();
+  GaussianMap cpu_map = start, dev_map = start;
+  auto host = slam::make_host_map_optimizer(cpu_map, *cpu_raster, settings, loss, adam);
+  Pair p;
+  p.cpu = optimise(*host, cpu_map, views, iterations, semantics);
+  auto device = vulkan.device_map_optimizer(start, settings, loss, adam);
+  if (!device) throw Error("the Vulkan backend has no device map optimizer");
+  p.dev = optimise(*device, dev_map, views, iterations, semantics);
+  return p;
+}
+
+}  // namespace
+
+TEST_F(VulkanMapping, DeviceOptimizerMatchesTheHostLoop) {
+  const SynthScene scene = hierslam::testing::small_scene(64, 48, 4);
+  const Views views = views_of(scene, 3);
+  const int iterations = 10;
+  const Pair p = run_both(*raster_, map_to_optimise(scene, 0), views, iterations, RasterSettings{}, false);
+  ASSERT_GT(p.cpu.pruned[0], 3u) << "the test map has Gaussians to prune";
+  compare(p.dev, p.cpu, MapAdamSettings{}, iterations);
+
+  // The device copy was downloaded into the map: the Vulkan backend renders it as the CPU does.
+  auto cpu_raster = make_cpu_rasterizer();
+  const RenderResult rv = raster_->forward(p.dev.map, views.cameras[0], RasterSettings{});
+  const RenderResult rc = cpu_raster->forward(p.dev.map, views.cameras[0], RasterSettings{});
+  double worst = 0;
+  for (size_t i = 0; i < rc.color.data.size(); ++i)
+    worst = std::max(worst, double(std::abs(rv.color.data[i] - rc.color.data[i])));
+  EXPECT_LT(worst, 1e-4);
+}
+
+TEST_F(VulkanMapping, SemanticChannelsAndTheirLossMatchTheHostLoop) {
+  const SynthScene scene = hierslam::testing::small_scene(48, 40, 3);
+  const Views views = views_of(scene, 2);
+  const int iterations = 6;
+  RasterSettings settings;
+  settings.render_semantics = true;
+  const Pair p = run_both(*raster_, map_to_optimise(scene, 5), views, iterations, settings, true);
+  compare(p.dev, p.cpu, MapAdamSettings{}, iterations);
+}
+
+TEST_F(VulkanMapping, SemanticGroupStepsWithoutASemanticLoss) {
+  // Rendered channels without a semantic loss: records of 10 + D values with no semantic
+  // gradient, the semantic group stepping on zeros, as on the host.
+  const SynthScene scene = hierslam::testing::small_scene(48, 40, 3);
+  const Views views = views_of(scene, 2);
+  RasterSettings settings;
+  settings.render_semantics = true;
+  const Pair p = run_both(*raster_, map_to_optimise(scene, 3), views, 4, settings, false);
+  compare(p.dev, p.cpu, MapAdamSettings{}, 4);
+}
+
+TEST_F(VulkanMapping, BadViewsAreClearErrors) {
+  const SynthScene scene = hierslam::testing::small_scene(48, 40, 2);
+  const Views views = views_of(scene, 1);
+  const GaussianMap map = map_to_optimise(scene, 0);
+  auto opt = raster_->device_map_optimizer(map, RasterSettings{}, MapLossWeights{}, MapAdamSettings{});
+  ASSERT_TRUE(opt);
+  const ImageF small(40, 40, 3);
+  try {
+    opt->add_view(small, views.frames[0].depth, views.cameras[0]);
+    FAIL() << "a view of the wrong size was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("40x40x3"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(opt->iterate(0), Error);  // no view yet
+  EXPECT_EQ(opt->add_view(views.frames[0].color, views.frames[0].depth, views.cameras[0]), 0);
+  EXPECT_GT(opt->iterate(0), 0.0);
+  EXPECT_EQ(opt->size(), map.size());
+}
