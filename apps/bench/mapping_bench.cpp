@@ -81,6 +81,7 @@ int run_mapping_bench(int argc, char** argv) {
     std::map<std::string, std::vector<double>> ms;
     std::map<std::string, std::string> names;
     std::map<std::string, size_t> gaussians;
+    std::map<std::string, double> transfer;  // host <-> device bytes of the mapping step (densify included)
     for (int r = 0; r < repeat; ++r) {
       for (const Variant& v : variants) {
         if (v.host_loop) setenv("HIERSLAM_HOST_MAPPING", "1", 1);
@@ -89,10 +90,13 @@ int run_mapping_bench(int argc, char** argv) {
         SlamSystem slam(config, scene.intrinsics(), make_rasterizer(v.backend, &note), 0);
         if (!note.empty() && r == 0) std::fprintf(stderr, "hierslam_bench: %s\n", note.c_str());
         slam.track(first);
+        const uint64_t bytes_before = slam.rasterizer().transferred_bytes();
         const FrameReport mapped = slam.map_step();
+        const uint64_t bytes = slam.rasterizer().transferred_bytes() - bytes_before;
         unsetenv("HIERSLAM_HOST_MAPPING");
         ms[v.label()].push_back(1000.0 * mapped.mapping_seconds / std::max(1, mapped.mapping_iterations));
         names[v.label()] = slam.rasterizer().name();
+        transfer[v.label()] = double(bytes);
         gaussians[v.label()] = slam.map().size();
         std::fprintf(stderr, "[bench] repetition %d/%d, %s: mapping %.1f ms/iter\n", r + 1, repeat,
                      v.label().c_str(), ms[v.label()].back());
@@ -100,11 +104,11 @@ int run_mapping_bench(int argc, char** argv) {
     }
     for (const Variant& v : variants)
       std::printf("{\"variant\": \"%s\", \"backend\": \"%s\", \"loop\": \"%s\", \"gaussians\": %zu, "
-                  "\"pixels\": %d, \"mapping_ms_per_iter\": %.2f, \"iterations\": %d, \"threads\": %d, "
-                  "\"repeat\": %d}\n",
+                  "\"pixels\": %d, \"mapping_ms_per_iter\": %.2f, \"transfer_bytes_per_step\": %.0f, "
+                  "\"iterations\": %d, \"threads\": %d, \"repeat\": %d}\n",
                   v.label().c_str(), names[v.label()].c_str(),
                   v.host_loop || names[v.label()] == "cpu" ? "host" : "device", gaussians[v.label()],
-                  W * H, cli::median(ms[v.label()]), iterations, omp_get_max_threads(), repeat);
+                  W * H, cli::median(ms[v.label()]), transfer[v.label()], iterations, omp_get_max_threads(), repeat);
     for (const Variant& v : variants)
       if (v.host_loop) {
         const std::string device = Variant{v.backend, false}.label();

@@ -154,6 +154,9 @@ class Rasterizer {
   virtual PoseJacobian pose_jacobian(const GaussianMap& map, const Camera& camera,
                                      const RasterSettings& settings, const RenderResult& forward,
                                      int stride = 1) = 0;
+  /// Bytes this backend has moved between host and device memory so far (0 for the CPU
+  /// backend): what a discrete GPU sends over the bus, for benchmarks and tests.
+  virtual uint64_t transferred_bytes() const { return 0; }
   /// A MapOptimizer for `map` that runs on this backend's device, or nullptr when the backend
   /// has none (the CPU backend's data is on the host already; slam's host loop serves it).
   /// Until its finish(), the optimizer owns the backend's resident map: use this rasterizer

@@ -193,6 +193,33 @@ TEST_F(VulkanMapping, DeviceOptimizerMatchesTheHostLoop) {
   EXPECT_LT(worst, 1e-4);
 }
 
+TEST_F(VulkanMapping, IterationsSendOnlyCountersOverTheBus) {
+  // What crosses between host and device per iteration: the device loop reads the key count,
+  // the visible count, the per-tile pair counts and the loss; the host loop on the same
+  // backend moves the images, their gradients, the parameters' gradients and the map.
+  const SynthScene scene = hierslam::testing::small_scene(64, 48, 3);
+  const Views views = views_of(scene, 2);
+  const int iterations = 4, tiles = 4 * 3;
+  auto per_iteration = [&](MapOptimizer& opt) {
+    for (size_t v = 0; v < views.frames.size(); ++v)
+      opt.add_view(views.frames[v].color, views.frames[v].depth, views.cameras[v]);
+    const uint64_t before = raster_->transferred_bytes();
+    for (int it = 0; it < iterations; ++it) opt.iterate(it % 2);
+    return double(raster_->transferred_bytes() - before) / iterations;
+  };
+  GaussianMap map = map_to_optimise(scene, 0);
+  auto device = raster_->device_map_optimizer(map, RasterSettings{}, MapLossWeights{}, MapAdamSettings{});
+  ASSERT_TRUE(device);
+  const double device_bytes = per_iteration(*device);
+  device->finish(map);
+  auto host = slam::make_host_map_optimizer(map, *raster_, RasterSettings{}, MapLossWeights{}, MapAdamSettings{});
+  const double host_bytes = per_iteration(*host);
+  std::printf("bytes per mapping iteration: device loop %.0f, host loop %.0f (%zu Gaussians, 64x48)\n",
+              device_bytes, host_bytes, map.size());
+  EXPECT_LE(device_bytes, 4.0 * tiles + 64);
+  EXPECT_GT(host_bytes, 64.0 * 48 * 4 * 7);  // at least the five forward images
+}
+
 TEST_F(VulkanMapping, SemanticChannelsAndTheirLossMatchTheHostLoop) {
   const SynthScene scene = hierslam::testing::small_scene(48, 40, 3);
   const Views views = views_of(scene, 2);

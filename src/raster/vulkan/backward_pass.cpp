@@ -151,9 +151,10 @@ void BackwardPass::record_blend(Batch& b, VulkanState& s, const DeviceGradInput&
   b.fill(sums_, 0u, sum_floats * sizeof(float));  // records of keys no pixel reaches stay zero
   bp.pass_keys = keys_per_pass(ctx_->info(), int(bp.grad_dims), deterministic, RW);
   // The windows: enough for the longest list any pixel reaches, the largest last_index (read
-  // from the device when the caller has no host image). Without windows, one pass.
+  // from the device when the caller has no host image). Without windows, or when all the keys
+  // fit one window (last_index <= K), one pass.
   uint32_t passes = 1;
-  if (bp.pass_keys != 0xffffffffu) {
+  if (bp.pass_keys != 0xffffffffu && s.K > bp.pass_keys) {
     std::vector<int32_t> device_last;
     if (!last_index || last_index->size() != size_t(W) * H) {
       download_vector(s.last_index, device_last, size_t(W) * H);

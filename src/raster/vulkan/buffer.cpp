@@ -137,6 +137,7 @@ void Buffer::upload(const void* src, size_t bytes, size_t offset) {
   if (offset + bytes > capacity_)
     throw Error("vulkan: upload of " + std::to_string(bytes) + " bytes at " + std::to_string(offset) +
                 " overflows buffer '" + name_ + "' (" + std::to_string(capacity_) + " bytes)");
+  ctx_->count_transfer(bytes);
   if (a_.mapped) {
     std::memcpy(static_cast<char*>(a_.mapped) + offset, src, bytes);
     return;
@@ -149,6 +150,7 @@ void Buffer::download(void* dst, size_t bytes, size_t offset) const {
   if (offset + bytes > capacity_)
     throw Error("vulkan: download of " + std::to_string(bytes) + " bytes at " + std::to_string(offset) +
                 " overflows buffer '" + name_ + "' (" + std::to_string(capacity_) + " bytes)");
+  ctx_->count_transfer(bytes);
   if (a_.mapped) {
     std::memcpy(dst, static_cast<const char*>(a_.mapped) + offset, bytes);
     return;

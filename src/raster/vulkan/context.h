@@ -7,6 +7,7 @@
 // decimal index into the device list; or a case-insensitive substring of the device name. The
 // environment variable HIERSLAM_VULKAN_DEVICE replaces "". No loader, no device or no match
 // throws hierslam::Error naming the devices found.
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -81,6 +82,11 @@ class Context : public std::enable_shared_from_this<Context> {
   }
   int open_batches() const { return open_batches_; }
 
+  /// Bytes moved between host and device memory by Buffer::upload / download (the traffic a
+  /// discrete GPU sends over PCIe), since the context was made.
+  uint64_t transferred_bytes() const { return transferred_; }
+  void count_transfer(size_t bytes) { transferred_ += bytes; }
+
  private:
   Context() = default;
   void run_deferred();
@@ -95,6 +101,7 @@ class Context : public std::enable_shared_from_this<Context> {
   VkPhysicalDeviceMemoryProperties memory_{};
   std::vector<std::function<void()>> deferred_;
   int open_batches_ = 0;
+  std::atomic<uint64_t> transferred_{0};
   std::mutex queue_mutex_;
 };
 

@@ -54,6 +54,8 @@ class VulkanRasterizer final : public Rasterizer {
     return backward_pass().pose_jacobian(state, fwd, stride);
   }
 
+  uint64_t transferred_bytes() const override { return ctx_->transferred_bytes(); }
+
   std::unique_ptr<MapOptimizer> device_map_optimizer(const GaussianMap& map, const RasterSettings& settings,
                                                      const MapLossWeights& loss,
                                                      const MapAdamSettings& adam) override {
