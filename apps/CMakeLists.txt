@@ -10,7 +10,7 @@ hierslam_add_app(hierslam_synth_cli hierslam_synth.cpp)
 set_target_properties(hierslam_synth_cli PROPERTIES OUTPUT_NAME hierslam_synth)
 target_link_libraries(hierslam_synth_cli PRIVATE hierslam_synth)
 
-hierslam_add_app(hierslam_bench hierslam_bench.cpp bench/semantics_bench.cpp bench/mapping_bench.cpp)
+hierslam_add_app(hierslam_bench hierslam_bench.cpp bench/semantics_bench.cpp bench/loops_bench.cpp)
 target_include_directories(hierslam_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 hierslam_add_app(hierslam_render hierslam_render.cpp)
 hierslam_add_app(hierslam_run hierslam_run.cpp)

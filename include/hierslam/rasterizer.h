@@ -139,6 +139,33 @@ class MapOptimizer {
   virtual void finish(GaussianMap& map) = 0;
 };
 
+/// The tracking loss of one frame (tracking.h's tracking_loss): over the pixels with observed
+/// depth > 0 whose rendered silhouette exceeds silhouette_threshold (the mask is held fixed
+/// for the gradient), the sum of depth |D - D_obs| + color sum_c |C - C_obs|.
+struct PoseLossWeights {
+  double depth = 1.0, color = 0.5, silhouette_threshold = 0.99;
+};
+
+/// The tracking loss at one pose.
+struct PoseLoss {
+  double value = 0;
+  size_t masked_pixels = 0;  ///< pixels counted
+  size_t valid_pixels = 0;   ///< pixels with observed depth > 0
+  /// dL/dxi of the left update T_cw <- exp(xi^) T_cw (translation first), when asked for.
+  Vec6 gradient = Vec6::Zero();
+};
+
+/// The tracking loss of one frame against a fixed map as a function of the camera pose: what
+/// a first-order tracker evaluates each iteration. The Vulkan one keeps the frame, the render
+/// and the gradients on the device and reads back the loss, two counts and the 6 gradient
+/// values.
+class PoseObjective {
+ public:
+  virtual ~PoseObjective() = default;
+  /// The loss at `world_to_camera` and, with `gradient`, its gradient.
+  virtual PoseLoss evaluate(const Mat4& world_to_camera, bool gradient) = 0;
+};
+
 class Rasterizer {
  public:
   virtual ~Rasterizer() = default;
@@ -157,6 +184,19 @@ class Rasterizer {
   /// Bytes this backend has moved between host and device memory so far (0 for the CPU
   /// backend): what a discrete GPU sends over the bus, for benchmarks and tests.
   virtual uint64_t transferred_bytes() const { return 0; }
+  /// A PoseObjective of `map` against the frame (colour W x H x 3, depth W x H x 1, taken
+  /// with `intrinsics`) that runs on this backend's device, or nullptr when the backend has
+  /// none (slam's host objective serves it). Until it is destroyed it owns the backend's
+  /// resident map: use this rasterizer for nothing else in between. The images must stay alive
+  /// while it is.
+  virtual std::unique_ptr<PoseObjective> device_pose_objective(const GaussianMap& map,
+                                                               const ImageF& color,
+                                                               const ImageF& depth,
+                                                               const Intrinsics& intrinsics,
+                                                               const PoseLossWeights& weights) {
+    (void)map, (void)color, (void)depth, (void)intrinsics, (void)weights;
+    return nullptr;
+  }
   /// A MapOptimizer for `map` that runs on this backend's device, or nullptr when the backend
   /// has none (the CPU backend's data is on the host already; slam's host loop serves it).
   /// Until its finish(), the optimizer owns the backend's resident map: use this rasterizer

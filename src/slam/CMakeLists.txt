@@ -4,6 +4,8 @@ hierslam_add_layer(slam
   system.cpp
   checkpoint.cpp
   tracking/tracking_loss.cpp
+  host_loops.cpp
+  tracking/pose_objective.cpp
   tracking/tracker_adam.cpp
   tracking/tracker_factory.cpp
   tracking/tracker_ceres.cpp

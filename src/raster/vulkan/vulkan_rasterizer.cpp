@@ -8,6 +8,7 @@
 
 #include "raster/vulkan/backward_pass.h"
 #include "raster/vulkan/device_map_optimizer.h"
+#include "raster/vulkan/device_pose_objective.h"
 #include "raster/input_checks.h"
 #include "raster/vulkan/forward_pass.h"
 
@@ -55,6 +56,13 @@ class VulkanRasterizer final : public Rasterizer {
   }
 
   uint64_t transferred_bytes() const override { return ctx_->transferred_bytes(); }
+
+  std::unique_ptr<PoseObjective> device_pose_objective(const GaussianMap& map, const ImageF& color,
+                                                       const ImageF& depth, const Intrinsics& intrinsics,
+                                                       const PoseLossWeights& weights) override {
+    return vk::make_device_pose_objective(ctx_, map_, forward_, backward_pass(), map, color, depth,
+                                          intrinsics, weights);
+  }
 
   std::unique_ptr<MapOptimizer> device_map_optimizer(const GaussianMap& map, const RasterSettings& settings,
                                                      const MapLossWeights& loss,

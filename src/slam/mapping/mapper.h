@@ -45,13 +45,11 @@ MappingStats optimize_map(GaussianMap& map, const std::vector<WindowView>& windo
                           SemanticTrainer* semantics = nullptr);
 
 /// The map optimizer of a mapping step: the rasterizer's device optimizer when it has one
-/// (unless HIERSLAM_HOST_MAPPING=1 forces the host loop), else the host loop
+/// (unless HIERSLAM_HOST_LOOPS=1 forces the host loop, host_loops.h), else the host loop
 /// (host_map_optimizer.h). `on_device` (may be null) says which.
 std::unique_ptr<MapOptimizer> make_map_optimizer(GaussianMap& map, Rasterizer& rasterizer,
                                                  const MappingConfig& config, bool semantics,
                                                  bool* on_device = nullptr);
-/// Whether HIERSLAM_HOST_MAPPING (set, not "0") asks for the host mapping loop on every backend.
-bool host_mapping_forced();
 
 /// The prune predicate's thresholds: opacity logit below max_opacity_logit (opacity below
 /// config.prune_opacity) or log radius above max_log_radius (radius above

@@ -1,12 +1,9 @@
 // The mapping step's optimisation loop.
-#include <chrono>
-#include <cstdlib>
-#include <string>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
-#include <hierslam/error.h>
-
+#include "slam/host_loops.h"
 #include "slam/mapping/host_map_optimizer.h"
 #include "slam/mapping/mapper.h"
 #include "slam/random.h"
@@ -38,15 +35,10 @@ std::unique_ptr<MapOptimizer> make_map_optimizer(GaussianMap& map, Rasterizer& r
   adam.lr_opacity = config.lr_opacity;
   adam.lr_semantics = config.lr_semantics;
   std::unique_ptr<MapOptimizer> device;
-  if (!host_mapping_forced()) device = rasterizer.device_map_optimizer(map, settings, loss, adam);
+  if (!host_loops_forced()) device = rasterizer.device_map_optimizer(map, settings, loss, adam);
   if (on_device) *on_device = bool(device);
   if (device) return device;
   return make_host_map_optimizer(map, rasterizer, settings, loss, adam);
-}
-
-bool host_mapping_forced() {
-  const char* v = std::getenv("HIERSLAM_HOST_MAPPING");
-  return v && *v && std::string(v) != "0";
 }
 
 MappingStats optimize_map(GaussianMap& map, const std::vector<WindowView>& window,

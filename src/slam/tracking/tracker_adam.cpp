@@ -1,7 +1,8 @@
 // Adam on the pose twist, as the reference tracks (it runs Adam on a quaternion and a
 // translation; here the step is a left-perturbation twist, so the learning rates are per
-// metre and per radian). Each iteration renders at the current pose, takes dL/dxi from the
-// rasterizer's backward pass, and applies T <- exp(-step) T; the lowest-loss pose is kept.
+// metre and per radian). Each iteration evaluates the tracking loss and dL/dxi at the current
+// pose (a PoseObjective: render, loss, backward) and applies T <- exp(-step) T; the lowest-loss
+// pose is kept.
 #include <chrono>
 #include <limits>
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <hierslam/tracking.h>
 
 #include "slam/tracking/optimizers.h"
+#include "slam/tracking/pose_objective.h"
 #include "slam/tracking/tracking_checks.h"
 
 namespace hierslam::tracking {
@@ -21,8 +23,6 @@ class AdamTracker final : public PoseOptimizer {
   TrackingResult track(const GaussianMap& map, const Frame& frame, const Mat4& initial,
                        Rasterizer& rasterizer, const TrackingConfig& config) override {
     const auto t0 = std::chrono::steady_clock::now();
-    RasterSettings settings;
-    settings.render_semantics = false;  // tracking renders no semantic channels
     Camera camera{frame.intrinsics, initial};
 
     TrackingResult result;
@@ -36,12 +36,13 @@ class AdamTracker final : public PoseOptimizer {
     lr << config.lr_translation, config.lr_translation, config.lr_translation,
         config.lr_rotation, config.lr_rotation, config.lr_rotation;
 
+    // Render, loss and gradient: on the rasterizer's device when it can (only the loss, the
+    // counts and dL/dxi come back), else on the host (pose_objective.h).
+    const std::unique_ptr<PoseObjective> objective = make_pose_objective(map, frame, rasterizer, config);
     for (int it = 0; it <= config.iterations; ++it) {
-      const RenderResult render = rasterizer.forward(map, camera, settings);
-      ++result.renders;
-      RenderGradInput grad;
       const bool last = it == config.iterations;
-      const TrackingLoss loss = tracking_loss(render, frame, config, last ? nullptr : &grad);
+      const PoseLoss loss = objective->evaluate(camera.world_to_camera, !last);
+      ++result.renders;
       if (it == 0) result.initial_loss = loss.value;
       if (it == 0) initial_masked = loss.masked_pixels;
       // Keep the pose with the lowest loss per masked pixel among those that still see most
@@ -65,16 +66,15 @@ class AdamTracker final : public PoseOptimizer {
         break;  // nothing to track against
       }
       if (last) break;
-      const MapGradients g = rasterizer.backward(map, camera, settings, render, grad);
       ++result.iterations;
-      if (!g.pose.allFinite()) {  // never step into garbage: keep the best pose so far
+      if (!loss.gradient.allFinite()) {  // never step into garbage: keep the best pose so far
         result.failed = true;
         result.failure = "the pose gradient is not finite at iteration " + std::to_string(it);
         break;
       }
       // Adam with bias correction on the 6-vector dL/dxi.
-      m = b1 * m + (1 - b1) * g.pose;
-      v = b2 * v + (1 - b2) * g.pose.cwiseProduct(g.pose);
+      m = b1 * m + (1 - b1) * loss.gradient;
+      v = b2 * v + (1 - b2) * loss.gradient.cwiseProduct(loss.gradient);
       const double c1 = 1 - std::pow(b1, it + 1), c2 = 1 - std::pow(b2, it + 1);
       Vec6 step;
       for (int k = 0; k < 6; ++k) step[k] = lr[k] * (m[k] / c1) / (std::sqrt(v[k] / c2) + eps);

@@ -1,11 +1,12 @@
-// hierslam_bench mapping: the cost of a mapping iteration per backend, measured in one process
-// so that ratios compare like with like on a shared machine. For each repetition and each
-// variant (interleaved), a fresh SlamSystem seeds its map from frame 0 of a generated room and
-// runs one mapping step of --iterations iterations. Variants: each backend of --backend with
-// its own map optimizer (the device loop for Vulkan), and for Vulkan also the host loop
-// (HIERSLAM_HOST_MAPPING=1: the device renders and differentiates, the host computes the loss
-// and runs Adam, the images and gradients cross over every iteration).
-#include "bench/mapping_bench.h"
+// hierslam_bench loops: the cost of a mapping and a tracking iteration per backend and loop,
+// measured in one process so that ratios compare like with like on a shared machine. For each
+// repetition and each variant (interleaved), a fresh SlamSystem seeds its map from frame 0 of a
+// generated room, runs one mapping step of --iterations iterations, then tracks frame 1.
+// Variants: each backend of --backend with its own loops (the device map optimizer and pose
+// objective for Vulkan), and for Vulkan also the host loops (HIERSLAM_HOST_LOOPS=1: the device
+// renders and differentiates, the host computes the losses and runs Adam, the images and
+// gradients cross over every iteration).
+#include "bench/loops_bench.h"
 
 #include <omp.h>
 
@@ -44,33 +45,37 @@ std::vector<std::string> split_list(const std::string& s) {
 
 }  // namespace
 
-int run_mapping_bench(int argc, char** argv) {
-  cli::Parser args("hierslam_bench mapping",
-                   "Times a mapping step (seeded from frame 0 of a generated room) per backend; "
-                   "for Vulkan both the device loop and the host loop. Prints one JSON line per "
-                   "variant and one with the ratios.");
-  args.command({"mapping"}, "mapping: time a mapping iteration per backend");
-  args.option("--width", "W", "image width (the resolution mapped)", "300");
+int run_loops_bench(int argc, char** argv) {
+  cli::Parser args("hierslam_bench loops",
+                   "Times a mapping step (seeded from frame 0 of a generated room) and the "
+                   "tracking of frame 1 per backend; for Vulkan both the device loops and the host "
+                   "loops. Prints one JSON line per variant and one with the ratios.");
+  args.command({"loops"}, "loops: time a mapping and a tracking iteration per backend");
+  args.option("--width", "W", "image width (the resolution mapped and tracked)", "300");
   args.option("--height", "H", "image height", "170");
-  args.option("--config", "FILE", "SLAM config (mapping settings)", "configs/replica_fast.json");
+  args.option("--config", "FILE", "SLAM config (mapping and tracking settings)", "configs/replica_fast.json");
   args.option("--backend", "LIST", "backends, comma separated: cpu, vulkan, vulkan:<device>, auto", "cpu,vulkan");
   args.option("--iterations", "N", "mapping iterations per step", "10");
+  args.option("--tracking-iterations", "N", "tracking iterations (the config's when 0)", "10");
   args.option("--repeat", "R", "repetitions per variant (medians are reported)", "3");
   args.option("--seed", "S", "seed of the generated room", "1");
   args.parse(argc, argv);
   const int W = int(args.get_int("--width")), H = int(args.get_int("--height"));
   const int iterations = int(args.get_int("--iterations")), repeat = int(args.get_int("--repeat"));
   if (W < 16 || H < 16 || W > 16384 || H > 16384) args.fail("--width/--height must be in 16..16384");
+  const int tracking_iterations = int(args.get_int("--tracking-iterations"));
   if (iterations < 1) args.fail("--iterations must be at least 1");
+  if (tracking_iterations < 0) args.fail("--tracking-iterations must be at least 0");
   if (repeat < 1) args.fail("--repeat must be at least 1");
 
   try {
     SlamConfig config = load_slam_config(args.get("--config"));
     config.mapping.first_frame_iterations = iterations;
+    if (tracking_iterations > 0) config.tracking.iterations = tracking_iterations;
     SynthOptions so;
     so.width = W, so.height = H, so.frames = 30, so.seed = uint64_t(args.get_int("--seed"));
     const SynthScene scene(so);
-    const Frame first = scene.frame(0);
+    const Frame first = scene.frame(0), second = scene.frame(1);
 
     std::vector<Variant> variants;
     for (const std::string& b : split_list(args.get("--backend"))) {
@@ -82,10 +87,12 @@ int run_mapping_bench(int argc, char** argv) {
     std::map<std::string, std::string> names;
     std::map<std::string, size_t> gaussians;
     std::map<std::string, double> transfer;  // host <-> device bytes of the mapping step (densify included)
+    std::map<std::string, std::vector<double>> tracking_ms;
+    std::map<std::string, double> track_transfer;  // host <-> device bytes per tracking iteration
     for (int r = 0; r < repeat; ++r) {
       for (const Variant& v : variants) {
-        if (v.host_loop) setenv("HIERSLAM_HOST_MAPPING", "1", 1);
-        else unsetenv("HIERSLAM_HOST_MAPPING");
+        if (v.host_loop) setenv("HIERSLAM_HOST_LOOPS", "1", 1);
+        else unsetenv("HIERSLAM_HOST_LOOPS");
         std::string note;
         SlamSystem slam(config, scene.intrinsics(), make_rasterizer(v.backend, &note), 0);
         if (!note.empty() && r == 0) std::fprintf(stderr, "hierslam_bench: %s\n", note.c_str());
@@ -93,30 +100,37 @@ int run_mapping_bench(int argc, char** argv) {
         const uint64_t bytes_before = slam.rasterizer().transferred_bytes();
         const FrameReport mapped = slam.map_step();
         const uint64_t bytes = slam.rasterizer().transferred_bytes() - bytes_before;
-        unsetenv("HIERSLAM_HOST_MAPPING");
+        const FrameReport tracked = slam.track(second);
+        const uint64_t track_bytes = slam.rasterizer().transferred_bytes() - bytes_before - bytes;
+        tracking_ms[v.label()].push_back(1000.0 * tracked.tracking.seconds / std::max(1, tracked.tracking.iterations));
+        track_transfer[v.label()] = double(track_bytes) / std::max(1, tracked.tracking.iterations);
+        unsetenv("HIERSLAM_HOST_LOOPS");
         ms[v.label()].push_back(1000.0 * mapped.mapping_seconds / std::max(1, mapped.mapping_iterations));
         names[v.label()] = slam.rasterizer().name();
         transfer[v.label()] = double(bytes);
         gaussians[v.label()] = slam.map().size();
-        std::fprintf(stderr, "[bench] repetition %d/%d, %s: mapping %.1f ms/iter\n", r + 1, repeat,
-                     v.label().c_str(), ms[v.label()].back());
+        std::fprintf(stderr, "[bench] repetition %d/%d, %s: mapping %.1f ms/iter, tracking %.1f ms/iter\n",
+                     r + 1, repeat, v.label().c_str(), ms[v.label()].back(), tracking_ms[v.label()].back());
       }
     }
     for (const Variant& v : variants)
       std::printf("{\"variant\": \"%s\", \"backend\": \"%s\", \"loop\": \"%s\", \"gaussians\": %zu, "
-                  "\"pixels\": %d, \"mapping_ms_per_iter\": %.2f, \"transfer_bytes_per_step\": %.0f, "
+                  "\"pixels\": %d, \"mapping_ms_per_iter\": %.2f, \"mapping_transfer_bytes_per_step\": %.0f, "
+                  "\"tracking_ms_per_iter\": %.2f, \"tracking_transfer_bytes_per_iter\": %.0f, "
                   "\"iterations\": %d, \"threads\": %d, \"repeat\": %d}\n",
                   v.label().c_str(), names[v.label()].c_str(),
                   v.host_loop || names[v.label()] == "cpu" ? "host" : "device", gaussians[v.label()],
-                  W * H, cli::median(ms[v.label()]), transfer[v.label()], iterations, omp_get_max_threads(), repeat);
+                  W * H, cli::median(ms[v.label()]), transfer[v.label()], cli::median(tracking_ms[v.label()]),
+                  track_transfer[v.label()], iterations, omp_get_max_threads(), repeat);
     for (const Variant& v : variants)
       if (v.host_loop) {
         const std::string device = Variant{v.backend, false}.label();
-        std::printf("{\"%s_device_over_host_loop\": %.3f}\n", v.backend.c_str(),
-                    cli::median(ms[device]) / cli::median(ms[v.label()]));
+        std::printf("{\"%s_mapping_device_over_host_loop\": %.3f, \"%s_tracking_device_over_host_loop\": %.3f}\n",
+                    v.backend.c_str(), cli::median(ms[device]) / cli::median(ms[v.label()]), v.backend.c_str(),
+                    cli::median(tracking_ms[device]) / cli::median(tracking_ms[v.label()]));
       }
   } catch (const std::exception& e) {
-    std::cerr << "hierslam_bench mapping: " << e.what() << "\n";
+    std::cerr << "hierslam_bench loops: " << e.what() << "\n";
     return 1;
   }
   return 0;

@@ -1,0 +1,131 @@
+// The Vulkan pose objective (device_pose_objective.h).
+#include "raster/vulkan/device_pose_objective.h"
+
+#include <string>
+
+#include <hierslam/error.h>
+
+namespace hierslam::vk {
+namespace {
+
+// shaders/tracking_loss.comp's push constants.
+struct TrackingLossPush {
+  uint32_t pixels;
+  float depth_weight, color_weight, threshold;
+};
+// shaders/mapping_loss_reduce.comp's: loss_values[slot] = depth_mean * column 0 + color_mean
+// * column 1 + ssim_weight * ssim_mean * column 2 of the partials. With one weight 1 and the
+// others 0 it is the plain sum of one column: the loss, the masked and the valid pixels.
+struct ReducePush {
+  uint32_t groups, slot;
+  float depth_mean, color_mean, ssim_weight, ssim_mean;
+};
+
+class DevicePoseObjective final : public PoseObjective {
+ public:
+  DevicePoseObjective(std::shared_ptr<Context> ctx, std::shared_ptr<DeviceMap> device_map,
+                      ForwardPass& forward, BackwardPass& backward, const GaussianMap& map,
+                      const ImageF& color, const ImageF& depth, const Intrinsics& intrinsics,
+                      const PoseLossWeights& weights)
+      : ctx_(ctx), map_(device_map), forward_(forward), backward_(backward),
+        state_(std::make_shared<VulkanState>(ctx, device_map)), intrinsics_(intrinsics),
+        loss_(ctx, "tracking_loss"), reduce_(ctx, "mapping_loss_reduce"), batch_(ctx),
+        observed_color_(ctx, "tracking observed colour"), observed_depth_(ctx, "tracking observed depth"),
+        grad_color_(ctx, "tracking dL/dcolor"), grad_depth_(ctx, "tracking dL/ddepth"),
+        partials_(ctx, "tracking loss partial sums"), values_(ctx, "tracking loss") {
+    settings_.render_semantics = false;  // tracking renders no semantic channels
+    const int W = intrinsics.width, H = intrinsics.height;
+    if (color.width != W || color.height != H || color.channels != 3 || depth.width != W ||
+        depth.height != H || depth.channels != 1)
+      throw Error("pose objective: the frame is " + std::to_string(color.width) + "x" +
+                  std::to_string(color.height) + "x" + std::to_string(color.channels) + " colour and " +
+                  std::to_string(depth.width) + "x" + std::to_string(depth.height) + "x" +
+                  std::to_string(depth.channels) + " depth, the intrinsics " + std::to_string(W) + "x" +
+                  std::to_string(H));
+    const size_t pixels = size_t(W) * size_t(H);
+    if (pixels >= (size_t(1) << 24))
+      throw Error("pose objective: " + std::to_string(pixels) + " pixels exceed the 2^24 its float counts hold exactly");
+    push_.pixels = uint32_t(pixels);
+    push_.depth_weight = float(weights.depth);
+    push_.color_weight = float(weights.color);
+    push_.threshold = float(weights.silhouette_threshold);
+    map_->sync(map);
+    observed_color_.ensure(color.data.size() * sizeof(float));
+    observed_color_.upload(color.data.data(), color.data.size() * sizeof(float));
+    observed_depth_.ensure(depth.data.size() * sizeof(float));
+    observed_depth_.upload(depth.data.data(), depth.data.size() * sizeof(float));
+    grad_color_.ensure(3 * pixels * sizeof(float));
+    grad_depth_.ensure(pixels * sizeof(float));
+    values_.ensure(3 * sizeof(float));
+  }
+
+  PoseLoss evaluate(const Mat4& world_to_camera, bool gradient) override {
+    VulkanState& s = *state_;
+    s.camera = camera_push(Camera{intrinsics_, world_to_camera}, settings_);
+    RenderResult r;
+    forward_.run(s, false, r, /*download_images=*/false);
+
+    Batch& b = batch_;
+    uint32_t gx = 0, gy = 0;
+    b.groups_for(loss_, push_.pixels, gx, gy);
+    const uint32_t groups = gx * gy;
+    partials_.ensure(3 * size_t(groups) * sizeof(float));
+    b.dispatch(loss_,
+               {&s.color, &s.depth, &s.silhouette, &observed_color_, &observed_depth_, &grad_color_,
+                &grad_depth_, &partials_},
+               push_, gx, gy);
+    for (uint32_t column = 0; column < 3; ++column) {
+      ReducePush rp{groups, column, column == 0 ? 1.f : 0.f, column == 1 ? 1.f : 0.f,
+                    column == 2 ? 1.f : 0.f, 1.f};
+      b.dispatch(reduce_, {&partials_, &values_}, rp, 1);
+    }
+    if (gradient) {
+      DeviceGradInput in;
+      in.color = &grad_color_;
+      in.depth = &grad_depth_;
+      backward_.record(b, s, in, settings_);
+    }
+    b.submit_and_wait();
+
+    float v[3];
+    values_.download(v, sizeof v);
+    PoseLoss out;
+    out.value = v[0];
+    out.masked_pixels = size_t(v[1]);
+    out.valid_pixels = size_t(v[2]);
+    if (gradient) {
+      float pose[6];
+      backward_.gradients().pose.download(pose, sizeof pose);
+      for (int k = 0; k < 6; ++k) out.gradient[k] = pose[k];
+    }
+    return out;
+  }
+
+ private:
+  std::shared_ptr<Context> ctx_;
+  std::shared_ptr<DeviceMap> map_;
+  ForwardPass& forward_;
+  BackwardPass& backward_;
+  std::shared_ptr<VulkanState> state_;
+  Intrinsics intrinsics_;
+  RasterSettings settings_;
+  TrackingLossPush push_{};
+  Kernel loss_, reduce_;
+  Batch batch_;
+  Buffer observed_color_, observed_depth_, grad_color_, grad_depth_, partials_, values_;
+};
+
+}  // namespace
+
+std::unique_ptr<PoseObjective> make_device_pose_objective(std::shared_ptr<Context> ctx,
+                                                          std::shared_ptr<DeviceMap> device_map,
+                                                          ForwardPass& forward, BackwardPass& backward,
+                                                          const GaussianMap& map, const ImageF& color,
+                                                          const ImageF& depth,
+                                                          const Intrinsics& intrinsics,
+                                                          const PoseLossWeights& weights) {
+  return std::make_unique<DevicePoseObjective>(ctx, device_map, forward, backward, map, color, depth,
+                                               intrinsics, weights);
+}
+
+}  // namespace hierslam::vk

@@ -1,0 +1,26 @@
+#pragma once
+// The Vulkan PoseObjective: a tracking iteration without images crossing over. The frame is
+// uploaded once; each evaluation runs the forward stages (images kept on the device), the
+// tracking loss (shaders/tracking_loss.comp, summed by mapping_loss_reduce.comp) and, when a
+// gradient is asked for, the backward stages on the loss's gradient buffers, then reads back
+// the loss, the two pixel counts and dL/dxi.
+#include <memory>
+
+#include <hierslam/rasterizer.h>
+
+#include "raster/vulkan/backward_pass.h"
+#include "raster/vulkan/forward_pass.h"
+
+namespace hierslam::vk {
+
+/// An objective of `map` (synced to `device_map` here) against the frame; the passes and the
+/// resident map must outlive it.
+std::unique_ptr<PoseObjective> make_device_pose_objective(std::shared_ptr<Context> ctx,
+                                                          std::shared_ptr<DeviceMap> device_map,
+                                                          ForwardPass& forward, BackwardPass& backward,
+                                                          const GaussianMap& map, const ImageF& color,
+                                                          const ImageF& depth,
+                                                          const Intrinsics& intrinsics,
+                                                          const PoseLossWeights& weights);
+
+}  // namespace hierslam::vk
