@@ -259,3 +259,23 @@ TEST_F(VulkanMapping, BadViewsAreClearErrors) {
   EXPECT_GT(opt->iterate(0), 0.0);
   EXPECT_EQ(opt->size(), map.size());
 }
+
+TEST_F(VulkanMapping, PruningEverythingLeavesAnEmptyMapThatStillIterates) {
+  const SynthScene scene = hierslam::testing::small_scene(48, 40, 2);
+  const Views views = views_of(scene, 1);
+  GaussianMap map = map_to_optimise(scene, 2);
+  const size_t n = map.size();
+  auto opt = raster_->device_map_optimizer(map, RasterSettings{}, MapLossWeights{}, MapAdamSettings{});
+  ASSERT_TRUE(opt);
+  opt->add_view(views.frames[0].color, views.frames[0].depth, views.cameras[0]);
+  const double first = opt->iterate(0);
+  EXPECT_EQ(opt->prune(1e30f, -1e30f), n);  // every opacity below, every radius above
+  EXPECT_EQ(opt->size(), 0u);
+  // Nothing rendered: the loss is the observation against black and zero depth.
+  const double empty = opt->iterate(0);
+  EXPECT_TRUE(std::isfinite(empty));
+  EXPECT_GT(empty, first);
+  opt->finish(map);
+  EXPECT_EQ(map.size(), 0u);
+  EXPECT_EQ(map.semantic_dims(), 2);
+}
