@@ -26,14 +26,6 @@ using namespace hierslam;
 namespace {
 
 
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  for (std::string item; std::getline(in, item, sep);)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 // Camera-to-world from "tx ty tz qx qy qz qw" (the TUM convention).
 Mat4 pose_from_tum(const std::string& text, const cli::Parser& args) {
   std::istringstream in(text);
@@ -103,7 +95,7 @@ int main(int argc, char** argv) {
 
     RasterSettings settings;
     settings.threads = threads;
-    for (const std::string& backend : split(args.get("--backend"), ',')) {
+    for (const std::string& backend : cli::split(args.get("--backend"))) {
       std::string note;
       auto raster = make_rasterizer(backend, &note);
       if (!note.empty()) std::fprintf(stderr, "hierslam_bench: %s\n", note.c_str());

@@ -14,7 +14,6 @@
 #include <cstdlib>
 #include <iostream>
 #include <map>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -23,6 +22,7 @@
 #include <hierslam/slam.h>
 #include <hierslam/synth.h>
 
+#include "bench/step_options.h"
 #include "common/cli.h"
 #include "common/util.h"
 
@@ -35,14 +35,6 @@ struct Variant {
   std::string label() const { return backend + (host_loop ? " host-loop" : ""); }
 };
 
-std::vector<std::string> split_list(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  for (std::string item; std::getline(in, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 }  // namespace
 
 int run_loops_bench(int argc, char** argv) {
@@ -51,34 +43,26 @@ int run_loops_bench(int argc, char** argv) {
                    "tracking of frame 1 per backend; for Vulkan both the device loops and the host "
                    "loops. Prints one JSON line per variant and one with the ratios.");
   args.command({"loops"}, "loops: time a mapping and a tracking iteration per backend");
-  args.option("--width", "W", "image width (the resolution mapped and tracked)", "300");
-  args.option("--height", "H", "image height", "170");
-  args.option("--config", "FILE", "SLAM config (mapping and tracking settings)", "configs/replica_fast.json");
+  add_step_options(args);
   args.option("--backend", "LIST", "backends, comma separated: cpu, vulkan, vulkan:<device>, auto", "cpu,vulkan");
-  args.option("--iterations", "N", "mapping iterations per step", "10");
   args.option("--tracking-iterations", "N", "tracking iterations (the config's when 0)", "10");
-  args.option("--repeat", "R", "repetitions per variant (medians are reported)", "3");
-  args.option("--seed", "S", "seed of the generated room", "1");
   args.parse(argc, argv);
-  const int W = int(args.get_int("--width")), H = int(args.get_int("--height"));
-  const int iterations = int(args.get_int("--iterations")), repeat = int(args.get_int("--repeat"));
-  if (W < 16 || H < 16 || W > 16384 || H > 16384) args.fail("--width/--height must be in 16..16384");
+  const StepOptions o = read_step_options(args);
+  const int W = o.width, H = o.height, iterations = o.iterations, repeat = o.repeat;
   const int tracking_iterations = int(args.get_int("--tracking-iterations"));
-  if (iterations < 1) args.fail("--iterations must be at least 1");
   if (tracking_iterations < 0) args.fail("--tracking-iterations must be at least 0");
-  if (repeat < 1) args.fail("--repeat must be at least 1");
 
   try {
-    SlamConfig config = load_slam_config(args.get("--config"));
+    SlamConfig config = load_slam_config(o.config);
     config.mapping.first_frame_iterations = iterations;
     if (tracking_iterations > 0) config.tracking.iterations = tracking_iterations;
     SynthOptions so;
-    so.width = W, so.height = H, so.frames = 30, so.seed = uint64_t(args.get_int("--seed"));
+    so.width = W, so.height = H, so.frames = 30, so.seed = o.seed;
     const SynthScene scene(so);
     const Frame first = scene.frame(0), second = scene.frame(1);
 
     std::vector<Variant> variants;
-    for (const std::string& b : split_list(args.get("--backend"))) {
+    for (const std::string& b : cli::split(args.get("--backend"))) {
       variants.push_back({b, false});
       if (b.rfind("vulkan", 0) == 0) variants.push_back({b, true});
     }

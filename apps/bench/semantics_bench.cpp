@@ -19,6 +19,7 @@
 #include <hierslam/slam.h>
 #include <hierslam/synth.h>
 
+#include "bench/step_options.h"
 #include "common/cli.h"
 #include "common/util.h"
 
@@ -39,28 +40,20 @@ int run_semantics_bench(int argc, char** argv) {
                    "hierarchical on the same generated frames; prints one JSON line per mode and "
                    "one with the ratios.");
   args.command({"semantics"}, "semantics: time the semantic modes");
-  args.option("--width", "W", "image width (the resolution tracked and mapped)", "300");
-  args.option("--height", "H", "image height", "170");
+  add_step_options(args);
   args.option("--tree", "FILE", "class tree (hier; flat takes its leaves)", "data/trees/replica.json");
-  args.option("--config", "FILE", "SLAM config (tracking and mapping settings)", "configs/replica_fast.json");
-  args.option("--iterations", "N", "mapping iterations per step", "10");
-  args.option("--repeat", "R", "repetitions per mode (medians are reported)", "3");
-  args.option("--seed", "S", "seed of the generated room", "1");
   args.parse(argc, argv);
-  const int W = int(args.get_int("--width")), H = int(args.get_int("--height"));
-  const int iterations = int(args.get_int("--iterations")), repeat = int(args.get_int("--repeat"));
-  if (W < 16 || H < 16 || W > 16384 || H > 16384) args.fail("--width/--height must be in 16..16384");
-  if (iterations < 1) args.fail("--iterations must be at least 1");
-  if (repeat < 1) args.fail("--repeat must be at least 1");
+  const StepOptions o = read_step_options(args);
+  const int W = o.width, H = o.height, iterations = o.iterations, repeat = o.repeat;
 
   try {
     const ClassTree tree = ClassTree::load(args.get("--tree"));
     const ClassTree flat = ClassTree::flat(tree.class_list(), tree.name() + "-flat");
-    SlamConfig config = load_slam_config(args.get("--config"));
+    SlamConfig config = load_slam_config(o.config);
     config.mapping.first_frame_iterations = iterations;
 
     SynthOptions so;
-    so.width = W, so.height = H, so.frames = 30, so.seed = uint64_t(args.get_int("--seed"));
+    so.width = W, so.height = H, so.frames = 30, so.seed = o.seed;
     so.classes = tree.class_list();
     const SynthScene scene(so);
     const Frame first = scene.frame(0), second = scene.frame(1);
