@@ -111,6 +111,31 @@ struct MapAdamSettings {
 /// it returns its loss and writes dL/d(semantics) (W x H x D) into `grad`.
 using SemanticLossFn = std::function<double(const ImageF& semantics, ImageF* grad)>;
 
+/// What an optimizer needs of a class tree to compute the hierarchical semantic loss itself
+/// (semantics.h's semantic_loss; slam fills it from the ClassTree).
+struct SemanticLossTables {
+  int dims = 0;                       ///< D
+  int classes = 0;                    ///< K
+  std::vector<int32_t> level_offset;  ///< per level: the first channel of its block
+  std::vector<int32_t> level_size;    ///< per level: the channels of its block
+  std::vector<int32_t> class_code;    ///< K x levels: class k's target within each block
+};
+
+/// One iteration's semantic term for an optimizer that computes it: L = inter * mean L_inter
+/// + cross * mean L_cross over the view's counted pixels (semantics.h).
+struct SemanticTerm {
+  double inter = 0, cross = 0;
+  /// F's parameters, K x D weights (row k = class k) then K biases; read when cross != 0.
+  const float* head = nullptr;
+};
+
+/// What the semantic term gave.
+struct SemanticTermResult {
+  double inter = 0, cross = 0;   ///< the unweighted means (SemanticLossValue's)
+  size_t pixels = 0;             ///< the view's counted pixels
+  std::vector<float> head_grad;  ///< dL/dW (K x D) then dL/db (K), when cross != 0
+};
+
 /// Map optimisation over a set of views with fixed cameras: the loop of a mapping step.
 /// Implementations keep what they can where the backend computes (the Vulkan one keeps the
 /// views, the parameters, their gradients and Adam's moments on the device between
@@ -135,6 +160,20 @@ class MapOptimizer {
   virtual size_t prune(float max_opacity_logit, float max_log_radius) = 0;
   /// Gaussians in the optimizer's copy of the map.
   virtual size_t size() const = 0;
+
+  /// Whether this optimizer computes the semantic loss itself (set_semantic_loss,
+  /// set_view_targets, iterate_with_semantics; the Vulkan one does, on the device). The
+  /// others throw from those three: give iterate() a SemanticLossFn instead.
+  virtual bool computes_semantic_loss() const { return false; }
+  /// The tree of the semantic loss (dims must be the map's).
+  virtual void set_semantic_loss(const SemanticLossTables& tables);
+  /// View `view`'s per-pixel class indices (W x H x 1, -1 = not counted; semantics.h's
+  /// semantic_targets) and how many are counted.
+  virtual void set_view_targets(int view, const ImageI32& targets, size_t counted);
+  /// iterate() with the semantic term computed by the optimizer on the view's targets; its
+  /// loss (inter * mean L_inter + cross * mean L_cross) is part of the result, `result`
+  /// (may be null) gets the means and F's gradient.
+  virtual double iterate_with_semantics(int view, const SemanticTerm& term, SemanticTermResult* result);
   /// Writes the optimised map into `map` (resized to size()).
   virtual void finish(GaussianMap& map) = 0;
 };

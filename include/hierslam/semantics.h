@@ -240,6 +240,14 @@ SemanticLossValue semantic_loss(const ClassTree& tree, const LinearHead& head,
                                 const ImageU8* mask = nullptr, ImageF* grad_semantics = nullptr,
                                 LinearHead::Gradient* grad_head = nullptr);
 
+/// The class index (0..K-1) of each pixel of a label image (W x H x 1 class ids) as
+/// semantic_loss counts it, -1 for the pixels it leaves out (unknown ids, void with
+/// ignore_void, mask == 0); `counted` (may be null) receives N, the pixels >= 0. What an
+/// optimizer that computes the loss itself (MapOptimizer::set_view_targets) is given.
+ImageI32 semantic_targets(const ClassTree& tree, const ImageI32& labels,
+                          const SemanticLossOptions& options = {}, const ImageU8* mask = nullptr,
+                          size_t* counted = nullptr);
+
 /// What mapping calls once per mapping iteration: the tree, F with its Adam, the schedule.
 class SemanticTrainer {
  public:
@@ -263,6 +271,12 @@ class SemanticTrainer {
   SemanticLossValue mapping_iteration(int iteration, const ImageF& semantics,
                                       const ImageI32& labels, double scale,
                                       ImageF* grad_semantics, const ImageU8* mask = nullptr);
+  /// The two halves of mapping_iteration for a loss computed elsewhere (a device map
+  /// optimizer): the scheduled weights of `iteration` times `scale`, and, after the loss, F's
+  /// Adam step on its gradient `grad_head` (taken with those weights), made only when the
+  /// cross weight is on and pixels were counted, as mapping_iteration does.
+  SemanticLossWeights iteration_weights(int iteration, double scale) const;
+  void step_head(const SemanticLossWeights& weights, size_t pixels, const LinearHead::Gradient& grad_head);
 
   const ClassTree& tree() const { return tree_; }
   const LinearHead& head() const { return head_; }

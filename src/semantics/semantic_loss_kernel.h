@@ -48,15 +48,9 @@ SemanticLossValue semantic_loss_impl(const ClassTree& tree, const LinearHead& he
   const long long P = static_cast<long long>(semantics.pixels());
 
   // The class index of each counted pixel, -1 for the others; N of them.
-  const int void_index = options.ignore_void ? tree.class_index(0) : -1;
-  std::vector<int> target(P);
-  long long N = 0;
-  for (long long p = 0; p < P; ++p) {
-    int k = tree.class_index(labels.data[p]);
-    if (k == void_index || (mask && mask->data[p] == 0)) k = -1;
-    target[p] = k;
-    N += k >= 0;
-  }
+  size_t counted = 0;
+  const std::vector<int32_t> target = semantic_targets(tree, labels, options, mask, &counted).data;
+  const long long N = static_cast<long long>(counted);
   // Per class the code (sibling index per level) and the level blocks' offsets and sizes.
   std::vector<int> code(static_cast<size_t>(K) * L), offset(L), size(L);
   for (int k = 0; k < K; ++k) {

@@ -24,6 +24,24 @@ SemanticLossWeights semantic_loss_weights(int iteration, int mapping_iterations)
   return w;
 }
 
+ImageI32 semantic_targets(const ClassTree& tree, const ImageI32& labels,
+                          const SemanticLossOptions& options, const ImageU8* mask, size_t* counted) {
+  if (labels.channels != 1) throw Error("semantic_targets: the label image must be W x H x 1");
+  if (mask && (mask->width != labels.width || mask->height != labels.height || mask->channels != 1))
+    throw Error("semantic_targets: the mask must be W x H x 1 like the label image");
+  ImageI32 target(labels.width, labels.height, 1);
+  const int void_index = options.ignore_void ? tree.class_index(0) : -1;
+  size_t n = 0;
+  for (size_t p = 0; p < labels.data.size(); ++p) {
+    int k = tree.class_index(labels.data[p]);
+    if (k == void_index || (mask && mask->data[p] == 0)) k = -1;
+    target.data[p] = k;
+    n += k >= 0;
+  }
+  if (counted) *counted = n;
+  return target;
+}
+
 SemanticLossValue semantic_loss(const ClassTree& tree, const LinearHead& head, const ImageF& semantics,
                                 const ImageI32& labels, SemanticLossWeights weights,
                                 const SemanticLossOptions& options, const ImageU8* mask,
@@ -40,18 +58,27 @@ SemanticTrainer::SemanticTrainer(ClassTree tree, const Settings& settings)
   head_.set_learning_rate(settings_.head_learning_rate);
 }
 
-SemanticLossValue SemanticTrainer::mapping_iteration(int iteration, const ImageF& semantics,
-                                                     const ImageI32& labels, double scale,
-                                                     ImageF* grad_semantics, const ImageU8* mask) {
+SemanticLossWeights SemanticTrainer::iteration_weights(int iteration, double scale) const {
   SemanticLossWeights w = semantic_loss_weights(iteration, settings_.mapping_iterations);
   w.inter *= scale;
   w.cross *= scale;
-  LinearHead::Gradient grad_head;
-  const bool train_head = w.cross != 0;
-  SemanticLossValue value = semantic_loss(tree_, head_, semantics, labels, w, settings_.loss, mask,
-                                          grad_semantics, train_head ? &grad_head : nullptr);
+  return w;
+}
+
+void SemanticTrainer::step_head(const SemanticLossWeights& weights, size_t pixels,
+                                const LinearHead::Gradient& grad_head) {
   // F is updated after its gradient (and dL/dH) were taken with the current parameters.
-  if (train_head && value.pixels > 0) head_.adam_step(grad_head);
+  if (weights.cross != 0 && pixels > 0) head_.adam_step(grad_head);
+}
+
+SemanticLossValue SemanticTrainer::mapping_iteration(int iteration, const ImageF& semantics,
+                                                     const ImageI32& labels, double scale,
+                                                     ImageF* grad_semantics, const ImageU8* mask) {
+  const SemanticLossWeights w = iteration_weights(iteration, scale);
+  LinearHead::Gradient grad_head;
+  SemanticLossValue value = semantic_loss(tree_, head_, semantics, labels, w, settings_.loss, mask,
+                                          grad_semantics, w.cross != 0 ? &grad_head : nullptr);
+  step_head(w, value.pixels, grad_head);
   return value;
 }
 

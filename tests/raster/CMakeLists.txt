@@ -12,6 +12,9 @@ if(HIERSLAM_WITH_VULKAN)
   # The mapping loss on the device against the CPU losses of src/losses (the reference).
   hierslam_add_test(test_vulkan_mapping_loss raster test_vulkan_mapping_loss.cpp)
   target_link_libraries(test_vulkan_mapping_loss PRIVATE hierslam_losses)
+  # The hierarchical semantic loss on the device against semantic_loss() of src/semantics.
+  hierslam_add_test(test_vulkan_semantic_loss raster test_vulkan_semantic_loss.cpp)
+  target_link_libraries(test_vulkan_semantic_loss PRIVATE hierslam_semantics)
 endif()
 
 # The Vulkan backend's tests (names contain "vulkan"; they skip without a Vulkan device).

@@ -279,3 +279,48 @@ TEST_F(VulkanMapping, PruningEverythingLeavesAnEmptyMapThatStillIterates) {
   EXPECT_EQ(map.size(), 0u);
   EXPECT_EQ(map.semantic_dims(), 2);
 }
+
+TEST_F(VulkanMapping, SemanticLossOnTheDeviceMatchesTheHostTrainer) {
+  // A mapping step with the hierarchical semantic loss through optimize_map: on the CPU the
+  // host loop calls SemanticTrainer::mapping_iteration; on Vulkan the optimizer computes the
+  // loss on the device (targets up once, F's parameters up and its gradient down each
+  // iteration) and the trainer steps F. Same map, same F after the step.
+  const ClassTree tree = ClassTree::load(std::string(HIERSLAM_SOURCE_DIR) + "/data/trees/replica.json");
+  const SynthScene scene = hierslam::testing::small_scene(48, 40, 3);  // Replica's classes
+  std::vector<slam::WindowView> window;
+  for (int i = 0; i < 2; ++i) {
+    const Frame f = scene.frame(size_t(i));
+    window.push_back({f.color, f.depth, Camera{f.intrinsics, se3_inverse(*f.gt_camera_to_world)}, f.labels});
+  }
+  GaussianMap start = map_to_optimise(scene, tree.dims());
+  MappingConfig mc;
+  mc.iterations = 8;  // the cross term switches on at round(14 / 60 x 8) = 2
+  mc.prune_iterations = {0, 4};
+  SemanticTrainer::Settings ts;
+  ts.mapping_iterations = mc.iterations;
+
+  auto cpu_raster = make_cpu_rasterizer();
+  GaussianMap cpu_map = start, dev_map = start;
+  SemanticTrainer cpu_trainer(tree, ts), dev_trainer(tree, ts);
+  const slam::MappingStats cs = slam::optimize_map(cpu_map, window, *cpu_raster, mc, 2.0, 7, 0, &cpu_trainer);
+  const slam::MappingStats ds = slam::optimize_map(dev_map, window, *raster_, mc, 2.0, 7, 0, &dev_trainer);
+  ASSERT_TRUE(ds.on_device);
+  EXPECT_EQ(ds.pruned, cs.pruned);
+  ASSERT_EQ(dev_map.size(), cpu_map.size());
+  EXPECT_NEAR(ds.semantic_loss, cs.semantic_loss, 1e-4 * std::abs(cs.semantic_loss));
+  EXPECT_NEAR(ds.final_loss, cs.final_loss, 1e-4 * std::abs(cs.final_loss));
+  const MapAdamSettings a;
+  const size_t N = cpu_map.size(), D = size_t(tree.dims());
+  expect_close_params(dev_map.means(), cpu_map.means(), 3 * N, a.lr_means, mc.iterations, "means");
+  expect_close_params(dev_map.colors(), cpu_map.colors(), 3 * N, a.lr_colors, mc.iterations, "colors");
+  expect_close_params(dev_map.semantics(), cpu_map.semantics(), D * N, a.lr_semantics, mc.iterations, "semantics");
+  // F: Adam with lr 5e-4 over the iterations with the cross term on.
+  const auto& fc = cpu_trainer.head().parameters();
+  const auto& fd = dev_trainer.head().parameters();
+  ASSERT_EQ(fd.size(), fc.size());
+  expect_close_params(fd.data(), fc.data(), fc.size(), ts.head_learning_rate, mc.iterations, "F");
+  double moved = 0;
+  const SemanticTrainer untouched(tree, ts);
+  for (size_t i = 0; i < fc.size(); ++i) moved = std::max(moved, double(std::abs(fc[i] - untouched.head().parameters()[i])));
+  EXPECT_GT(moved, 0.5 * ts.head_learning_rate) << "F was trained";
+}

@@ -10,11 +10,23 @@
 #include "raster/vulkan/compaction.h"
 #include "raster/vulkan/device_adam.h"
 #include "raster/vulkan/mapping_loss.h"
+#include "raster/vulkan/semantic_loss.h"
 
 namespace hierslam::vk {
 namespace {
 
 class DeviceMapOptimizer final : public MapOptimizer {
+  // A view on the device.
+  struct View {
+    explicit View(std::shared_ptr<Context> ctx)
+        : color(ctx, "view colour"), depth(ctx, "view depth"), targets(ctx, "view semantic targets") {}
+    Buffer color, depth, targets;
+    CameraPush camera{};
+    uint32_t valid_depth = 0;  // pixels with depth > 0 and finite: the depth mean's divisor
+    uint32_t counted = 0;      // pixels with a semantic target
+    bool has_targets = false;
+  };
+
  public:
   DeviceMapOptimizer(std::shared_ptr<Context> ctx, std::shared_ptr<DeviceMap> device_map,
                      ForwardPass& forward, BackwardPass& backward, const GaussianMap& map,
@@ -24,7 +36,7 @@ class DeviceMapOptimizer final : public MapOptimizer {
         state_(std::make_shared<VulkanState>(ctx, device_map)), settings_(settings), adam_(adam),
         loss_(ctx), compaction_(ctx), batch_(ctx), grad_color_(ctx, "mapping dL/dcolor"),
         grad_depth_(ctx, "mapping dL/ddepth"), grad_semantics_(ctx, "mapping dL/dsemantics"),
-        loss_values_(ctx, "mapping loss") {
+        loss_values_(ctx, "mapping loss"), head_(ctx, "semantic head F"), head_grad_(ctx, "dL/dF") {
     weights_.depth = float(loss.depth);
     weights_.color = float(loss.color);
     weights_.ssim = float(loss.ssim);
@@ -42,7 +54,7 @@ class DeviceMapOptimizer final : public MapOptimizer {
       groups_[k] = std::make_unique<DeviceAdam>(ctx, as);
       groups_[k]->reset(sizes[k]);
     }
-    loss_values_.ensure(sizeof(float));
+    loss_values_.ensure(3 * sizeof(float));  // the mapping loss, then mean L_inter and L_cross
   }
 
   int add_view(const ImageF& color, const ImageF& depth, const Camera& camera) override {
@@ -68,50 +80,38 @@ class DeviceMapOptimizer final : public MapOptimizer {
   }
 
   double iterate(int view, const SemanticLossFn& semantic_loss) override {
-    if (view < 0 || size_t(view) >= views_.size())
-      throw Error("map optimizer: view " + std::to_string(view) + " of " + std::to_string(views_.size()));
-    const View& v = *views_[size_t(view)];
-    VulkanState& s = *state_;
-    s.camera = v.camera;
-    RenderResult r;
-    forward_.run(s, settings_.render_semantics, r, /*download_images=*/false);
-    const int W = s.width, H = s.height;
+    return run(view, semantic_loss, nullptr, nullptr);
+  }
 
-    DeviceGradInput in;
-    in.color = &grad_color_;
-    in.depth = &grad_depth_;
-    double semantic = 0;
-    if (semantic_loss && s.semantics_rendered) {
-      // The one round trip left: the semantic loss (with F's training) runs on the host.
-      ImageF rendered(W, H, s.D), grad;
-      s.semantics.download(rendered.data.data(), rendered.data.size() * sizeof(float));
-      semantic = semantic_loss(rendered, &grad);
-      if (grad.width != W || grad.height != H || grad.channels != s.D)
-        throw Error("map optimizer: the semantic loss's gradient is " + std::to_string(grad.width) + "x" +
-                    std::to_string(grad.height) + "x" + std::to_string(grad.channels) + ", not " +
-                    std::to_string(W) + "x" + std::to_string(H) + "x" + std::to_string(s.D));
-      grad_semantics_.ensure(grad.data.size() * sizeof(float));
-      grad_semantics_.upload(grad.data.data(), grad.data.size() * sizeof(float));
-      in.semantics = &grad_semantics_;
-    }
+  bool computes_semantic_loss() const override { return true; }
 
-    // One batch: loss and its gradient, the backward stages, the Adam updates.
-    Batch& b = batch_;
-    loss_.record(b, s.color, s.depth, v.color, v.depth, W, H, v.valid_depth, weights_, grad_color_,
-                 grad_depth_, loss_values_, 0);
-    backward_.record(b, s, in, settings_);
-    const DeviceGradients g = backward_.gradients();
-    const size_t N = s.N, D = size_t(s.D);
-    groups_[0]->step(b, map_->means, g.means, 3 * N, adam_.lr_means);
-    groups_[1]->step(b, map_->log_radii, g.log_radii, N, adam_.lr_log_radii);
-    groups_[2]->step(b, map_->colors, g.colors, 3 * N, adam_.lr_colors);
-    groups_[3]->step(b, map_->opacity_logits, g.opacity_logits, N, adam_.lr_opacity);
-    // As the host loop: the semantic group steps whenever the channels were rendered.
-    if (s.semantics_rendered) groups_[4]->step(b, map_->semantics, g.semantics, D * N, adam_.lr_semantics);
-    b.submit_and_wait();
-    float loss = 0;
-    loss_values_.download(&loss, sizeof loss);
-    return double(loss) + semantic;
+  void set_semantic_loss(const SemanticLossTables& tables) override {
+    if (tables.dims != map_->semantic_dims())
+      throw Error("map optimizer: the semantic loss's tree has D = " + std::to_string(tables.dims) +
+                  ", the map " + std::to_string(map_->semantic_dims()));
+    semantic_ = std::make_unique<SemanticLoss>(ctx_, tables);
+    head_floats_ = size_t(tables.classes) * size_t(tables.dims + 1);
+  }
+
+  void set_view_targets(int view, const ImageI32& targets, size_t counted) override {
+    View& v = view_at(view);
+    const int W = int(v.camera.width), H = int(v.camera.height);
+    if (targets.width != W || targets.height != H || targets.channels != 1)
+      throw Error("map optimizer: view " + std::to_string(view) + " targets are " + std::to_string(targets.width) +
+                  "x" + std::to_string(targets.height) + "x" + std::to_string(targets.channels) + ", the view " +
+                  std::to_string(W) + "x" + std::to_string(H) + "x1");
+    v.targets.ensure(targets.data.size() * sizeof(int32_t));
+    v.targets.upload(targets.data.data(), targets.data.size() * sizeof(int32_t));
+    v.counted = uint32_t(counted);
+    v.has_targets = true;
+  }
+
+  double iterate_with_semantics(int view, const SemanticTerm& term, SemanticTermResult* result) override {
+    if (!semantic_) throw Error("map optimizer: iterate_with_semantics before set_semantic_loss");
+    if (!view_at(view).has_targets)
+      throw Error("map optimizer: view " + std::to_string(view) + " has no semantic targets");
+    if (term.cross != 0 && !term.head) throw Error("map optimizer: a cross term without F's parameters");
+    return run(view, {}, &term, result);
   }
 
   size_t prune(float max_opacity_logit, float max_log_radius) override {
@@ -133,12 +133,82 @@ class DeviceMapOptimizer final : public MapOptimizer {
   void finish(GaussianMap& map) override { map_->download(map); }
 
  private:
-  struct View {
-    explicit View(std::shared_ptr<Context> ctx) : color(ctx, "view colour"), depth(ctx, "view depth") {}
-    Buffer color, depth;
-    CameraPush camera{};
-    uint32_t valid_depth = 0;  // pixels with depth > 0 and finite: the depth mean's divisor
-  };
+  // One iteration: the semantic term on the host through `host_semantic` (its image and
+  // gradient cross over), on the device with `term`, or none.
+  double run(int view, const SemanticLossFn& host_semantic, const SemanticTerm* term,
+             SemanticTermResult* result) {
+    const View& v = view_at(view);
+    VulkanState& s = *state_;
+    s.camera = v.camera;
+    RenderResult r;
+    forward_.run(s, settings_.render_semantics, r, /*download_images=*/false);
+    const int W = s.width, H = s.height;
+
+    DeviceGradInput in;
+    in.color = &grad_color_;
+    in.depth = &grad_depth_;
+    double semantic = 0;
+    if (host_semantic && s.semantics_rendered) {
+      ImageF rendered(W, H, s.D), grad;
+      s.semantics.download(rendered.data.data(), rendered.data.size() * sizeof(float));
+      semantic = host_semantic(rendered, &grad);
+      if (grad.width != W || grad.height != H || grad.channels != s.D)
+        throw Error("map optimizer: the semantic loss's gradient is " + std::to_string(grad.width) + "x" +
+                    std::to_string(grad.height) + "x" + std::to_string(grad.channels) + ", not " +
+                    std::to_string(W) + "x" + std::to_string(H) + "x" + std::to_string(s.D));
+      grad_semantics_.ensure(grad.data.size() * sizeof(float));
+      grad_semantics_.upload(grad.data.data(), grad.data.size() * sizeof(float));
+      in.semantics = &grad_semantics_;
+    }
+    const bool device_semantic = term && s.semantics_rendered;
+    if (device_semantic && term->cross != 0) {
+      head_.ensure(head_floats_ * sizeof(float));
+      head_.upload(term->head, head_floats_ * sizeof(float));
+    }
+
+    // One batch: the losses and their gradients, the backward stages, the Adam updates.
+    Batch& b = batch_;
+    loss_.record(b, s.color, s.depth, v.color, v.depth, W, H, v.valid_depth, weights_, grad_color_,
+                 grad_depth_, loss_values_, 0);
+    if (device_semantic) {
+      head_.ensure(0);  // bound even when F is not read
+      semantic_->record(b, s.semantics, v.targets, v.counted, W, H, float(term->inter), float(term->cross),
+                        head_, grad_semantics_, head_grad_, loss_values_, 1);
+      in.semantics = &grad_semantics_;
+    }
+    backward_.record(b, s, in, settings_);
+    const DeviceGradients g = backward_.gradients();
+    const size_t N = s.N, D = size_t(s.D);
+    groups_[0]->step(b, map_->means, g.means, 3 * N, adam_.lr_means);
+    groups_[1]->step(b, map_->log_radii, g.log_radii, N, adam_.lr_log_radii);
+    groups_[2]->step(b, map_->colors, g.colors, 3 * N, adam_.lr_colors);
+    groups_[3]->step(b, map_->opacity_logits, g.opacity_logits, N, adam_.lr_opacity);
+    // As the host loop: the semantic group steps whenever the channels were rendered.
+    if (s.semantics_rendered) groups_[4]->step(b, map_->semantics, g.semantics, D * N, adam_.lr_semantics);
+    b.submit_and_wait();
+    float values[3] = {0, 0, 0};
+    loss_values_.download(values, (device_semantic ? 3 : 1) * sizeof(float));
+    if (device_semantic) {
+      semantic = term->inter * values[1] + term->cross * values[2];
+      if (result) {
+        result->inter = values[1];
+        result->cross = values[2];
+        result->pixels = v.counted;
+        result->head_grad.clear();
+        if (term->cross != 0) {
+          result->head_grad.resize(head_floats_);
+          head_grad_.download(result->head_grad.data(), head_floats_ * sizeof(float));
+        }
+      }
+    }
+    return double(values[0]) + semantic;
+  }
+
+  View& view_at(int view) {
+    if (view < 0 || size_t(view) >= views_.size())
+      throw Error("map optimizer: view " + std::to_string(view) + " of " + std::to_string(views_.size()));
+    return *views_[size_t(view)];
+  }
 
   std::shared_ptr<Context> ctx_;
   std::shared_ptr<DeviceMap> map_;
@@ -153,6 +223,10 @@ class DeviceMapOptimizer final : public MapOptimizer {
   Batch batch_;
   std::unique_ptr<DeviceAdam> groups_[5];  // means, log_radii, colors, opacity_logits, semantics
   Buffer grad_color_, grad_depth_, grad_semantics_, loss_values_;
+  // The semantic loss on the device (set_semantic_loss): F's parameters up, its gradient down.
+  std::unique_ptr<SemanticLoss> semantic_;
+  Buffer head_, head_grad_;
+  size_t head_floats_ = 0;
   std::vector<std::unique_ptr<View>> views_;
 };
 

@@ -51,6 +51,9 @@ std::unique_ptr<MapOptimizer> make_map_optimizer(GaussianMap& map, Rasterizer& r
                                                  const MappingConfig& config, bool semantics,
                                                  bool* on_device = nullptr);
 
+/// The tables of `tree` for an optimizer that computes the semantic loss itself.
+SemanticLossTables semantic_loss_tables(const ClassTree& tree);
+
 /// The prune predicate's thresholds: opacity logit below max_opacity_logit (opacity below
 /// config.prune_opacity) or log radius above max_log_radius (radius above
 /// config.prune_radius_factor x scene_radius).

@@ -19,6 +19,20 @@ PruneThresholds prune_thresholds(const MappingConfig& config, double scene_radiu
   return p;
 }
 
+SemanticLossTables semantic_loss_tables(const ClassTree& tree) {
+  SemanticLossTables t;
+  t.dims = tree.dims();
+  t.classes = tree.num_classes();
+  for (int l = 0; l < tree.num_levels(); ++l) {
+    t.level_offset.push_back(tree.level_offset(l));
+    t.level_size.push_back(tree.level_size(l));
+  }
+  t.class_code.reserve(size_t(t.classes) * size_t(tree.num_levels()));
+  for (int k = 0; k < t.classes; ++k)
+    for (int c : tree.class_code(k)) t.class_code.push_back(c);
+  return t;
+}
+
 std::unique_ptr<MapOptimizer> make_map_optimizer(GaussianMap& map, Rasterizer& rasterizer,
                                                  const MappingConfig& config, bool semantics,
                                                  bool* on_device) {
@@ -52,21 +66,54 @@ MappingStats optimize_map(GaussianMap& map, const std::vector<WindowView>& windo
   std::unique_ptr<MapOptimizer> optimizer =
       make_map_optimizer(map, rasterizer, config, render_semantics, &stats.on_device);
   for (const WindowView& view : window) optimizer->add_view(view.color, view.depth, view.camera);
+  // The semantic loss: computed by the optimizer where it can (on the device: the labels go
+  // up once per view as class indices, F's parameters and gradient each iteration), else on
+  // the host through a SemanticLossFn.
+  const bool semantic_in_optimizer = render_semantics && optimizer->computes_semantic_loss();
+  if (semantic_in_optimizer) {
+    optimizer->set_semantic_loss(semantic_loss_tables(semantics->tree()));
+    for (size_t v = 0; v < window.size(); ++v)
+      if (!window[v].labels.empty()) {
+        size_t counted = 0;
+        const ImageI32 targets =
+            semantic_targets(semantics->tree(), window[v].labels, semantics->settings().loss, nullptr, &counted);
+        optimizer->set_view_targets(int(v), targets, counted);
+      }
+  }
   Random pick(seed, uint64_t(frame_index), Random::kMappingFrames);
   const PruneThresholds prune = prune_thresholds(config, scene_radius);
 
   for (int it = 0; it < config.iterations; ++it) {
     const size_t v = pick.below(window.size());
     const WindowView& view = window[v];
-    SemanticLossFn semantic_loss;
-    if (render_semantics && !view.labels.empty())
-      semantic_loss = [&](const ImageF& rendered, ImageF* grad) {
-        const SemanticLossValue sem =
-            semantics->mapping_iteration(it, rendered, view.labels, config.semantic_weight, grad);
-        stats.semantic_loss = sem.total;
-        return sem.total;
-      };
-    stats.final_loss = optimizer->iterate(int(v), semantic_loss);
+    const bool labelled = render_semantics && !view.labels.empty();
+    if (labelled && semantic_in_optimizer) {
+      const SemanticLossWeights w = semantics->iteration_weights(it, config.semantic_weight);
+      SemanticTerm term;
+      term.inter = w.inter;
+      term.cross = w.cross;
+      term.head = semantics->head().parameters().data();  // W (K x D) then b (K)
+      SemanticTermResult result;
+      stats.final_loss = optimizer->iterate_with_semantics(int(v), term, &result);
+      stats.semantic_loss = w.inter * result.inter + w.cross * result.cross;
+      if (w.cross != 0) {
+        const size_t KD = size_t(semantics->head().classes()) * size_t(semantics->head().dims());
+        LinearHead::Gradient grad;
+        grad.weights.assign(result.head_grad.begin(), result.head_grad.begin() + long(KD));
+        grad.bias.assign(result.head_grad.begin() + long(KD), result.head_grad.end());
+        semantics->step_head(w, result.pixels, grad);
+      }
+    } else {
+      SemanticLossFn semantic_loss;
+      if (labelled)
+        semantic_loss = [&](const ImageF& rendered, ImageF* grad) {
+          const SemanticLossValue sem =
+              semantics->mapping_iteration(it, rendered, view.labels, config.semantic_weight, grad);
+          stats.semantic_loss = sem.total;
+          return sem.total;
+        };
+      stats.final_loss = optimizer->iterate(int(v), semantic_loss);
+    }
     ++stats.iterations;
 
     if (std::find(config.prune_iterations.begin(), config.prune_iterations.end(), it) !=
