@@ -25,6 +25,7 @@
 
 #include "raster/vulkan/semantic_loss.h"
 #include "semantics/small_trees.h"
+#include "device_tolerance.h"
 #include "vulkan_device.h"
 
 namespace hierslam {
@@ -127,26 +128,8 @@ struct Device {
   vk::Buffer semantics, targets, head, grad, head_grad;
 };
 
-// |dev - cpu| <= 1e-4 |cpu| + 1e-6 max |cpu| for every value; returns the largest
-// |dev - cpu| / tolerance (<= 1 passes).
 double expect_close(const std::vector<float>& dev, const std::vector<float>& cpu, const std::string& what) {
-  EXPECT_EQ(dev.size(), cpu.size()) << what;
-  if (dev.size() != cpu.size()) return 0;
-  double max_abs = 0;
-  for (float c : cpu) max_abs = std::max(max_abs, double(std::abs(c)));
-  const double floor = 1e-6 * max_abs;
-  size_t bad = 0, first = 0;
-  double worst = 0;
-  for (size_t i = 0; i < cpu.size(); ++i) {
-    const double err = std::abs(double(dev[i]) - double(cpu[i]));
-    const double tol = 1e-4 * std::abs(double(cpu[i])) + floor;
-    const double ratio = tol > 0 ? err / tol : (err > 0 ? INFINITY : 0);
-    if (!(ratio <= worst)) worst = ratio;  // NaN counts as the worst
-    if (!(ratio <= 1) && !bad++) first = i;
-  }
-  EXPECT_EQ(bad, 0u) << what << ": " << bad << " of " << cpu.size() << " differ; first [" << first
-                     << "] device " << dev[first] << " cpu " << cpu[first];
-  return worst;
+  return testing::expect_within_tolerance(dev, cpu, what);
 }
 
 double rel(double dev, double cpu) { return std::abs(dev - cpu) / std::max(std::abs(cpu), 1e-30); }

@@ -28,15 +28,13 @@ class DeviceMapOptimizer final : public MapOptimizer {
   };
 
  public:
-  DeviceMapOptimizer(std::shared_ptr<Context> ctx, std::shared_ptr<DeviceMap> device_map,
-                     ForwardPass& forward, BackwardPass& backward, const GaussianMap& map,
-                     const RasterSettings& settings, const MapLossWeights& loss,
-                     const MapAdamSettings& adam)
-      : ctx_(ctx), map_(device_map), forward_(forward), backward_(backward),
-        state_(std::make_shared<VulkanState>(ctx, device_map)), settings_(settings), adam_(adam),
-        loss_(ctx), compaction_(ctx), batch_(ctx), grad_color_(ctx, "mapping dL/dcolor"),
-        grad_depth_(ctx, "mapping dL/ddepth"), grad_semantics_(ctx, "mapping dL/dsemantics"),
-        loss_values_(ctx, "mapping loss"), head_(ctx, "semantic head F"), head_grad_(ctx, "dL/dF") {
+  DeviceMapOptimizer(const RasterizerParts& parts, const GaussianMap& map, const RasterSettings& settings,
+                     const MapLossWeights& loss, const MapAdamSettings& adam)
+      : ctx_(parts.ctx), map_(parts.map), forward_(parts.forward), backward_(parts.backward),
+        state_(std::make_shared<VulkanState>(parts.ctx, parts.map)), settings_(settings), adam_(adam),
+        loss_(parts.ctx), compaction_(parts.ctx), batch_(parts.ctx), grad_color_(parts.ctx, "mapping dL/dcolor"),
+        grad_depth_(parts.ctx, "mapping dL/ddepth"), grad_semantics_(parts.ctx, "mapping dL/dsemantics"),
+        loss_values_(parts.ctx, "mapping loss"), head_(parts.ctx, "semantic head F"), head_grad_(parts.ctx, "dL/dF") {
     weights_.depth = float(loss.depth);
     weights_.color = float(loss.color);
     weights_.ssim = float(loss.ssim);
@@ -51,7 +49,7 @@ class DeviceMapOptimizer final : public MapOptimizer {
     const size_t N = map.size(), D = size_t(map.semantic_dims());
     const size_t sizes[5] = {3 * N, N, 3 * N, N, D * N};
     for (int k = 0; k < 5; ++k) {
-      groups_[k] = std::make_unique<DeviceAdam>(ctx, as);
+      groups_[k] = std::make_unique<DeviceAdam>(parts.ctx, as);
       groups_[k]->reset(sizes[k]);
     }
     loss_values_.ensure(3 * sizeof(float));  // the mapping loss, then mean L_inter and L_cross
@@ -232,14 +230,11 @@ class DeviceMapOptimizer final : public MapOptimizer {
 
 }  // namespace
 
-std::unique_ptr<MapOptimizer> make_device_map_optimizer(std::shared_ptr<Context> ctx,
-                                                        std::shared_ptr<DeviceMap> device_map,
-                                                        ForwardPass& forward, BackwardPass& backward,
-                                                        const GaussianMap& map,
+std::unique_ptr<MapOptimizer> make_device_map_optimizer(const RasterizerParts& parts, const GaussianMap& map,
                                                         const RasterSettings& settings,
                                                         const MapLossWeights& loss,
                                                         const MapAdamSettings& adam) {
-  return std::make_unique<DeviceMapOptimizer>(ctx, device_map, forward, backward, map, settings, loss, adam);
+  return std::make_unique<DeviceMapOptimizer>(parts, map, settings, loss, adam);
 }
 
 }  // namespace hierslam::vk

@@ -8,17 +8,13 @@
 
 #include <hierslam/rasterizer.h>
 
-#include "raster/vulkan/backward_pass.h"
-#include "raster/vulkan/forward_pass.h"
+#include "raster/vulkan/device_loop.h"
 
 namespace hierslam::vk {
 
-/// An optimizer of `map` (synced to `device_map` here) that uses the rasterizer's passes and
-/// resident map; all of them must outlive it.
-std::unique_ptr<MapOptimizer> make_device_map_optimizer(std::shared_ptr<Context> ctx,
-                                                        std::shared_ptr<DeviceMap> device_map,
-                                                        ForwardPass& forward, BackwardPass& backward,
-                                                        const GaussianMap& map,
+/// An optimizer of `map` (synced to the rasterizer's resident map here); the rasterizer's
+/// parts must outlive it.
+std::unique_ptr<MapOptimizer> make_device_map_optimizer(const RasterizerParts& parts, const GaussianMap& map,
                                                         const RasterSettings& settings,
                                                         const MapLossWeights& loss,
                                                         const MapAdamSettings& adam);

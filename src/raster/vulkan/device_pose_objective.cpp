@@ -23,16 +23,15 @@ struct ReducePush {
 
 class DevicePoseObjective final : public PoseObjective {
  public:
-  DevicePoseObjective(std::shared_ptr<Context> ctx, std::shared_ptr<DeviceMap> device_map,
-                      ForwardPass& forward, BackwardPass& backward, const GaussianMap& map,
-                      const ImageF& color, const ImageF& depth, const Intrinsics& intrinsics,
-                      const PoseLossWeights& weights)
-      : ctx_(ctx), map_(device_map), forward_(forward), backward_(backward),
-        state_(std::make_shared<VulkanState>(ctx, device_map)), intrinsics_(intrinsics),
-        loss_(ctx, "tracking_loss"), reduce_(ctx, "mapping_loss_reduce"), batch_(ctx),
-        observed_color_(ctx, "tracking observed colour"), observed_depth_(ctx, "tracking observed depth"),
-        grad_color_(ctx, "tracking dL/dcolor"), grad_depth_(ctx, "tracking dL/ddepth"),
-        partials_(ctx, "tracking loss partial sums"), values_(ctx, "tracking loss") {
+  DevicePoseObjective(const RasterizerParts& parts, const GaussianMap& map, const ImageF& color,
+                      const ImageF& depth, const Intrinsics& intrinsics, const PoseLossWeights& weights)
+      : map_(parts.map), forward_(parts.forward), backward_(parts.backward),
+        state_(std::make_shared<VulkanState>(parts.ctx, parts.map)), intrinsics_(intrinsics),
+        loss_(parts.ctx, "tracking_loss"), reduce_(parts.ctx, "mapping_loss_reduce"), batch_(parts.ctx),
+        observed_color_(parts.ctx, "tracking observed colour"),
+        observed_depth_(parts.ctx, "tracking observed depth"), grad_color_(parts.ctx, "tracking dL/dcolor"),
+        grad_depth_(parts.ctx, "tracking dL/ddepth"), partials_(parts.ctx, "tracking loss partial sums"),
+        values_(parts.ctx, "tracking loss") {
     settings_.render_semantics = false;  // tracking renders no semantic channels
     const int W = intrinsics.width, H = intrinsics.height;
     if (color.width != W || color.height != H || color.channels != 3 || depth.width != W ||
@@ -102,7 +101,6 @@ class DevicePoseObjective final : public PoseObjective {
   }
 
  private:
-  std::shared_ptr<Context> ctx_;
   std::shared_ptr<DeviceMap> map_;
   ForwardPass& forward_;
   BackwardPass& backward_;
@@ -117,15 +115,11 @@ class DevicePoseObjective final : public PoseObjective {
 
 }  // namespace
 
-std::unique_ptr<PoseObjective> make_device_pose_objective(std::shared_ptr<Context> ctx,
-                                                          std::shared_ptr<DeviceMap> device_map,
-                                                          ForwardPass& forward, BackwardPass& backward,
-                                                          const GaussianMap& map, const ImageF& color,
-                                                          const ImageF& depth,
+std::unique_ptr<PoseObjective> make_device_pose_objective(const RasterizerParts& parts, const GaussianMap& map,
+                                                          const ImageF& color, const ImageF& depth,
                                                           const Intrinsics& intrinsics,
                                                           const PoseLossWeights& weights) {
-  return std::make_unique<DevicePoseObjective>(ctx, device_map, forward, backward, map, color, depth,
-                                               intrinsics, weights);
+  return std::make_unique<DevicePoseObjective>(parts, map, color, depth, intrinsics, weights);
 }
 
 }  // namespace hierslam::vk

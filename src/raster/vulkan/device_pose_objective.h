@@ -8,18 +8,14 @@
 
 #include <hierslam/rasterizer.h>
 
-#include "raster/vulkan/backward_pass.h"
-#include "raster/vulkan/forward_pass.h"
+#include "raster/vulkan/device_loop.h"
 
 namespace hierslam::vk {
 
-/// An objective of `map` (synced to `device_map` here) against the frame; the passes and the
-/// resident map must outlive it.
-std::unique_ptr<PoseObjective> make_device_pose_objective(std::shared_ptr<Context> ctx,
-                                                          std::shared_ptr<DeviceMap> device_map,
-                                                          ForwardPass& forward, BackwardPass& backward,
-                                                          const GaussianMap& map, const ImageF& color,
-                                                          const ImageF& depth,
+/// An objective of `map` (synced to the rasterizer's resident map here) against the frame;
+/// the rasterizer's parts must outlive it.
+std::unique_ptr<PoseObjective> make_device_pose_objective(const RasterizerParts& parts, const GaussianMap& map,
+                                                          const ImageF& color, const ImageF& depth,
                                                           const Intrinsics& intrinsics,
                                                           const PoseLossWeights& weights);
 

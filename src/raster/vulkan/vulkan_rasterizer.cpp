@@ -60,17 +60,19 @@ class VulkanRasterizer final : public Rasterizer {
   std::unique_ptr<PoseObjective> device_pose_objective(const GaussianMap& map, const ImageF& color,
                                                        const ImageF& depth, const Intrinsics& intrinsics,
                                                        const PoseLossWeights& weights) override {
-    return vk::make_device_pose_objective(ctx_, map_, forward_, backward_pass(), map, color, depth,
-                                          intrinsics, weights);
+    return vk::make_device_pose_objective(parts(), map, color, depth, intrinsics, weights);
   }
 
   std::unique_ptr<MapOptimizer> device_map_optimizer(const GaussianMap& map, const RasterSettings& settings,
                                                      const MapLossWeights& loss,
                                                      const MapAdamSettings& adam) override {
-    return vk::make_device_map_optimizer(ctx_, map_, forward_, backward_pass(), map, settings, loss, adam);
+    return vk::make_device_map_optimizer(parts(), map, settings, loss, adam);
   }
 
  private:
+  // What the device loops borrow.
+  vk::RasterizerParts parts() { return {ctx_, map_, forward_, backward_pass()}; }
+
   // Made on first use: forward-only users (rendering) do not build the adjoint pipelines.
   vk::BackwardPass& backward_pass() {
     if (!backward_) backward_ = std::make_unique<vk::BackwardPass>(ctx_);
