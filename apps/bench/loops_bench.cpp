@@ -14,11 +14,13 @@
 #include <cstdlib>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <hierslam/error.h>
 #include <hierslam/rasterizer.h>
+#include <hierslam/semantics.h>
 #include <hierslam/slam.h>
 #include <hierslam/synth.h>
 
@@ -46,6 +48,7 @@ int run_loops_bench(int argc, char** argv) {
   add_step_options(args);
   args.option("--backend", "LIST", "backends, comma separated: cpu, vulkan, vulkan:<device>, auto", "cpu,vulkan");
   args.option("--tracking-iterations", "N", "tracking iterations (the config's when 0)", "10");
+  args.option("--tree", "FILE", "map with hierarchical semantics on this class tree (default: none)");
   args.parse(argc, argv);
   const StepOptions o = read_step_options(args);
   const int W = o.width, H = o.height, iterations = o.iterations, repeat = o.repeat;
@@ -54,10 +57,13 @@ int run_loops_bench(int argc, char** argv) {
 
   try {
     SlamConfig config = load_slam_config(o.config);
+    std::optional<ClassTree> tree;
+    if (args.has("--tree")) tree = ClassTree::load(args.get("--tree"));
     config.mapping.first_frame_iterations = iterations;
     if (tracking_iterations > 0) config.tracking.iterations = tracking_iterations;
     SynthOptions so;
     so.width = W, so.height = H, so.frames = 30, so.seed = o.seed;
+    if (tree) so.classes = tree->class_list();
     const SynthScene scene(so);
     const Frame first = scene.frame(0), second = scene.frame(1);
 
@@ -70,6 +76,7 @@ int run_loops_bench(int argc, char** argv) {
     std::map<std::string, std::vector<double>> ms;
     std::map<std::string, std::string> names;
     std::map<std::string, size_t> gaussians;
+    int dims = 0;
     std::map<std::string, double> transfer;  // host <-> device bytes of the mapping step (densify included)
     std::map<std::string, std::vector<double>> tracking_ms;
     std::map<std::string, double> track_transfer;  // host <-> device bytes per tracking iteration
@@ -80,6 +87,7 @@ int run_loops_bench(int argc, char** argv) {
         std::string note;
         SlamSystem slam(config, scene.intrinsics(), make_rasterizer(v.backend, &note), 0);
         if (!note.empty() && r == 0) std::fprintf(stderr, "hierslam_bench: %s\n", note.c_str());
+        if (tree) slam.enable_semantics(*tree);
         slam.track(first);
         const uint64_t bytes_before = slam.rasterizer().transferred_bytes();
         const FrameReport mapped = slam.map_step();
@@ -93,17 +101,18 @@ int run_loops_bench(int argc, char** argv) {
         names[v.label()] = slam.rasterizer().name();
         transfer[v.label()] = double(bytes);
         gaussians[v.label()] = slam.map().size();
+        dims = slam.map().semantic_dims();
         std::fprintf(stderr, "[bench] repetition %d/%d, %s: mapping %.1f ms/iter, tracking %.1f ms/iter\n",
                      r + 1, repeat, v.label().c_str(), ms[v.label()].back(), tracking_ms[v.label()].back());
       }
     }
     for (const Variant& v : variants)
       std::printf("{\"variant\": \"%s\", \"backend\": \"%s\", \"loop\": \"%s\", \"gaussians\": %zu, "
-                  "\"pixels\": %d, \"mapping_ms_per_iter\": %.2f, \"mapping_transfer_bytes_per_step\": %.0f, "
+                  "\"semantic_dims\": %d, \"pixels\": %d, \"mapping_ms_per_iter\": %.2f, \"mapping_transfer_bytes_per_step\": %.0f, "
                   "\"tracking_ms_per_iter\": %.2f, \"tracking_transfer_bytes_per_iter\": %.0f, "
                   "\"iterations\": %d, \"threads\": %d, \"repeat\": %d}\n",
                   v.label().c_str(), names[v.label()].c_str(),
-                  v.host_loop || names[v.label()] == "cpu" ? "host" : "device", gaussians[v.label()],
+                  v.host_loop || names[v.label()] == "cpu" ? "host" : "device", gaussians[v.label()], dims,
                   W * H, cli::median(ms[v.label()]), transfer[v.label()], cli::median(tracking_ms[v.label()]),
                   track_transfer[v.label()], iterations, omp_get_max_threads(), repeat);
     for (const Variant& v : variants)
