@@ -81,7 +81,13 @@ class DeviceMapOptimizer final : public MapOptimizer {
     return run(view, semantic_loss, nullptr, nullptr);
   }
 
-  bool computes_semantic_loss() const override { return true; }
+  // Except on lavapipe for embeddings wider than the register kernels (D > 128, e.g. the flat
+  // mode with ScanNet's classes): its wide kernels take about a second per hundred pixels
+  // there, where the host loss takes milliseconds and the round trip is a copy in the same
+  // memory. GPUs run them.
+  bool computes_semantic_loss() const override {
+    return !(ctx_->info().type == "cpu" && map_->semantic_dims() > SemanticLoss::kMaxRegisterDims);
+  }
 
   void set_semantic_loss(const SemanticLossTables& tables) override {
     if (tables.dims != map_->semantic_dims())

@@ -23,7 +23,7 @@ constexpr uint32_t kOuts = 4;      // HS_SL_OUTS: vec4 outputs per invocation of
 constexpr uint32_t kMaxDims = 4 * kHCap;  // one pixel's embedding must fit the staging
 // The register kernels semantic_loss_{cross,head}_d<4C>: C = 4, 8, .., 32 vec4 (D <= 128);
 // wider embeddings take the wide kernels. Classes per semantic_loss_head_d* workgroup.
-constexpr uint32_t kMaxRegisterVec4s = 32;
+constexpr uint32_t kMaxRegisterVec4s = SemanticLoss::kMaxRegisterDims / 4;
 constexpr uint32_t kHeadClasses = 64;
 
 // How the head gradient's chunks are sized: at most this many loop iterations per invocation

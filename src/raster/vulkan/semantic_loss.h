@@ -45,6 +45,9 @@ using SemanticLossTables = hierslam::SemanticLossTables;
 
 class SemanticLoss {
  public:
+  /// The widest embedding of the register kernels (semantic_loss_{cross,head}_d<n>); wider
+  /// ones take the (much slower) wide kernels.
+  static constexpr int kMaxRegisterDims = 128;
   /// Throws hierslam::Error for inconsistent tables (a block past D, a code past its block, ...)
   /// and for D > 2048 (the shared-memory staging of one pixel's embedding).
   SemanticLoss(std::shared_ptr<Context> ctx, const SemanticLossTables& tables);
