@@ -114,7 +114,7 @@ int main(int argc, char** argv) {
     if (options.backend == "auto") {
       // Decide here, so that the log, the metrics and a resumed run name the backend used.
       std::string note;
-      options.backend = make_rasterizer("auto", &note)->name();
+      options.backend = resolve_backend("auto", &note);
       if (!note.empty()) std::fprintf(stderr, "hierslam_run: %s\n", note.c_str());
     }
     if (!options.resume)

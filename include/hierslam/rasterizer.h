@@ -259,6 +259,11 @@ std::unique_ptr<Rasterizer> make_cpu_rasterizer();
 /// device, or no device matches (the message lists the devices found).
 std::unique_ptr<Rasterizer> make_vulkan_rasterizer(const std::string& device_selector = "");
 
+/// The backend "auto" stands for: "vulkan" when a Vulkan device can be opened, else "cpu"
+/// (with `note`, when given, saying why); other names come back unchanged. Opens a device but
+/// builds no pipelines (cheaper than make_rasterizer when only the name is wanted).
+std::string resolve_backend(const std::string& backend, std::string* note = nullptr);
+
 /// A backend by name: "cpu", "vulkan" (or "vulkan:<device selector>") or "auto" (Vulkan when a
 /// device is usable, else the CPU backend). When `note` is given it receives why "auto" fell
 /// back to the CPU (empty otherwise). Throws hierslam::Error for an unknown name or when the

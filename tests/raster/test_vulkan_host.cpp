@@ -130,7 +130,13 @@ TEST(VulkanHost, RasterizerFactory) {
   EXPECT_EQ(cpu->name(), "cpu");
   EXPECT_TRUE(note.empty());
   auto any = make_rasterizer("auto", &note);
-  std::string why;
+  std::string why, resolved_note;
+  // resolve_backend names what "auto" makes, without building it.
+  const std::string resolved = resolve_backend("auto", &resolved_note);
+  EXPECT_EQ(resolved, any->name());
+  EXPECT_EQ(resolved_note, note);
+  EXPECT_EQ(resolve_backend("cpu"), "cpu");
+  EXPECT_EQ(resolve_backend("vulkan:1"), "vulkan:1");
   if (auto ctx = testing::vulkan_context(&why)) {
     EXPECT_EQ(any->name(), "vulkan");
     EXPECT_TRUE(note.empty()) << note;

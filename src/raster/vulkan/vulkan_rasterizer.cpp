@@ -10,6 +10,7 @@
 #include "raster/vulkan/device_map_optimizer.h"
 #include "raster/vulkan/device_pose_objective.h"
 #include "raster/input_checks.h"
+#include "raster/vulkan_device.h"
 #include "raster/vulkan/forward_pass.h"
 
 namespace hierslam {
@@ -101,6 +102,8 @@ class VulkanRasterizer final : public Rasterizer {
 };
 
 }  // namespace
+
+void open_vulkan_device(const std::string& selector) { vk::Context::create(selector); }
 
 std::unique_ptr<Rasterizer> make_vulkan_rasterizer(const std::string& device_selector) {
   return std::make_unique<VulkanRasterizer>(vk::Context::create(device_selector));
