@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstddef>
 
 #include "slam/host_loops.h"
 #include "slam/mapping/host_map_optimizer.h"
@@ -18,6 +19,32 @@ PruneThresholds prune_thresholds(const MappingConfig& config, double scene_radiu
   p.max_log_radius = float(std::log(config.prune_radius_factor * scene_radius));
   return p;
 }
+
+namespace {
+
+// One iteration whose semantic term the optimizer computes: the trainer's weights and F in,
+// F's gradient back into the trainer's Adam step (SemanticTrainer::mapping_iteration's order).
+double iterate_with_optimizer_semantics(MapOptimizer& optimizer, SemanticTrainer& trainer, int iteration,
+                                        double semantic_weight, int view, double* semantic_loss) {
+  const SemanticLossWeights w = trainer.iteration_weights(iteration, semantic_weight);
+  SemanticTerm term;
+  term.inter = w.inter;
+  term.cross = w.cross;
+  term.head = trainer.head().parameters().data();  // W (K x D) then b (K)
+  SemanticTermResult result;
+  const double loss = optimizer.iterate_with_semantics(view, term, &result);
+  *semantic_loss = w.inter * result.inter + w.cross * result.cross;
+  if (w.cross != 0) {
+    const auto KD = static_cast<std::ptrdiff_t>(trainer.head().classes()) * trainer.head().dims();
+    LinearHead::Gradient grad;
+    grad.weights.assign(result.head_grad.begin(), result.head_grad.begin() + KD);
+    grad.bias.assign(result.head_grad.begin() + KD, result.head_grad.end());
+    trainer.step_head(w, result.pixels, grad);
+  }
+  return loss;
+}
+
+}  // namespace
 
 SemanticLossTables semantic_loss_tables(const ClassTree& tree) {
   SemanticLossTables t;
@@ -88,21 +115,8 @@ MappingStats optimize_map(GaussianMap& map, const std::vector<WindowView>& windo
     const WindowView& view = window[v];
     const bool labelled = render_semantics && !view.labels.empty();
     if (labelled && semantic_in_optimizer) {
-      const SemanticLossWeights w = semantics->iteration_weights(it, config.semantic_weight);
-      SemanticTerm term;
-      term.inter = w.inter;
-      term.cross = w.cross;
-      term.head = semantics->head().parameters().data();  // W (K x D) then b (K)
-      SemanticTermResult result;
-      stats.final_loss = optimizer->iterate_with_semantics(int(v), term, &result);
-      stats.semantic_loss = w.inter * result.inter + w.cross * result.cross;
-      if (w.cross != 0) {
-        const size_t KD = size_t(semantics->head().classes()) * size_t(semantics->head().dims());
-        LinearHead::Gradient grad;
-        grad.weights.assign(result.head_grad.begin(), result.head_grad.begin() + long(KD));
-        grad.bias.assign(result.head_grad.begin() + long(KD), result.head_grad.end());
-        semantics->step_head(w, result.pixels, grad);
-      }
+      stats.final_loss = iterate_with_optimizer_semantics(*optimizer, *semantics, it, config.semantic_weight,
+                                                          int(v), &stats.semantic_loss);
     } else {
       SemanticLossFn semantic_loss;
       if (labelled)
