@@ -26,14 +26,19 @@ inline void check_camera(const Camera& camera) {
   }
 }
 
+/// `im` is w x h x channels, else hierslam::Error "<what> is AxBxC, expected WxHxC".
+template <typename T>
+void check_image_shape(const Image<T>& im, int w, int h, int channels, const std::string& what) {
+  if (im.width != w || im.height != h || im.channels != channels)
+    throw Error(what + " is " + std::to_string(im.width) + "x" + std::to_string(im.height) + "x" +
+                std::to_string(im.channels) + ", expected " + std::to_string(w) + "x" +
+                std::to_string(h) + "x" + std::to_string(channels));
+}
+
 /// An output gradient image is empty (zero) or w x h x channels, else hierslam::Error.
 inline void check_grad_image(const ImageF& im, const char* name, int w, int h, int channels) {
   if (im.empty()) return;
-  if (im.width != w || im.height != h || im.channels != channels)
-    throw Error(std::string("rasterizer backward: gradient image '") + name + "' is " +
-                std::to_string(im.width) + "x" + std::to_string(im.height) + "x" +
-                std::to_string(im.channels) + ", expected " + std::to_string(w) + "x" +
-                std::to_string(h) + "x" + std::to_string(channels));
+  check_image_shape(im, w, h, channels, std::string("rasterizer backward: gradient image '") + name + "'");
 }
 
 }  // namespace hierslam::raster

@@ -7,6 +7,7 @@
 
 #include <hierslam/error.h>
 
+#include "raster/input_checks.h"
 #include "raster/vulkan/compaction.h"
 #include "raster/vulkan/device_adam.h"
 #include "raster/vulkan/mapping_loss.h"
@@ -59,15 +60,9 @@ class DeviceMapOptimizer final : public MapOptimizer {
     auto v = std::make_unique<View>(ctx_);
     v->camera = camera_push(camera, settings_);
     const int W = int(v->camera.width), H = int(v->camera.height);
-    auto check = [&](const ImageF& im, int channels, const char* what) {
-      if (im.width != W || im.height != H || im.channels != channels)
-        throw Error(std::string("map optimizer: view ") + std::to_string(views_.size()) + " " + what +
-                    " is " + std::to_string(im.width) + "x" + std::to_string(im.height) + "x" +
-                    std::to_string(im.channels) + ", the camera's image is " + std::to_string(W) + "x" +
-                    std::to_string(H) + "x" + std::to_string(channels));
-    };
-    check(color, 3, "colour");
-    check(depth, 1, "depth");
+    const std::string what = "map optimizer: view " + std::to_string(views_.size());
+    raster::check_image_shape(color, W, H, 3, what + " colour");
+    raster::check_image_shape(depth, W, H, 1, what + " depth");
     for (float d : depth.data) v->valid_depth += d > 0 && std::isfinite(d);
     v->color.ensure(color.data.size() * sizeof(float));
     v->color.upload(color.data.data(), color.data.size() * sizeof(float));
@@ -100,10 +95,7 @@ class DeviceMapOptimizer final : public MapOptimizer {
   void set_view_targets(int view, const ImageI32& targets, size_t counted) override {
     View& v = view_at(view);
     const int W = int(v.camera.width), H = int(v.camera.height);
-    if (targets.width != W || targets.height != H || targets.channels != 1)
-      throw Error("map optimizer: view " + std::to_string(view) + " targets are " + std::to_string(targets.width) +
-                  "x" + std::to_string(targets.height) + "x" + std::to_string(targets.channels) + ", the view " +
-                  std::to_string(W) + "x" + std::to_string(H) + "x1");
+    raster::check_image_shape(targets, W, H, 1, "map optimizer: view " + std::to_string(view) + " targets");
     v.targets.ensure(targets.data.size() * sizeof(int32_t));
     v.targets.upload(targets.data.data(), targets.data.size() * sizeof(int32_t));
     v.counted = uint32_t(counted);
@@ -156,10 +148,7 @@ class DeviceMapOptimizer final : public MapOptimizer {
       ImageF rendered(W, H, s.D), grad;
       s.semantics.download(rendered.data.data(), rendered.data.size() * sizeof(float));
       semantic = host_semantic(rendered, &grad);
-      if (grad.width != W || grad.height != H || grad.channels != s.D)
-        throw Error("map optimizer: the semantic loss's gradient is " + std::to_string(grad.width) + "x" +
-                    std::to_string(grad.height) + "x" + std::to_string(grad.channels) + ", not " +
-                    std::to_string(W) + "x" + std::to_string(H) + "x" + std::to_string(s.D));
+      raster::check_image_shape(grad, W, H, s.D, "map optimizer: the semantic loss's gradient");
       grad_semantics_.ensure(grad.data.size() * sizeof(float));
       grad_semantics_.upload(grad.data.data(), grad.data.size() * sizeof(float));
       in.semantics = &grad_semantics_;

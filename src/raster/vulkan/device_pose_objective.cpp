@@ -5,6 +5,8 @@
 
 #include <hierslam/error.h>
 
+#include "raster/input_checks.h"
+
 namespace hierslam::vk {
 namespace {
 
@@ -34,13 +36,8 @@ class DevicePoseObjective final : public PoseObjective {
         values_(parts.ctx, "tracking loss") {
     settings_.render_semantics = false;  // tracking renders no semantic channels
     const int W = intrinsics.width, H = intrinsics.height;
-    if (color.width != W || color.height != H || color.channels != 3 || depth.width != W ||
-        depth.height != H || depth.channels != 1)
-      throw Error("pose objective: the frame is " + std::to_string(color.width) + "x" +
-                  std::to_string(color.height) + "x" + std::to_string(color.channels) + " colour and " +
-                  std::to_string(depth.width) + "x" + std::to_string(depth.height) + "x" +
-                  std::to_string(depth.channels) + " depth, the intrinsics " + std::to_string(W) + "x" +
-                  std::to_string(H));
+    raster::check_image_shape(color, W, H, 3, "pose objective: the frame's colour");
+    raster::check_image_shape(depth, W, H, 1, "pose objective: the frame's depth");
     const size_t pixels = size_t(W) * size_t(H);
     if (pixels >= (size_t(1) << 24))
       throw Error("pose objective: " + std::to_string(pixels) + " pixels exceed the 2^24 its float counts hold exactly");
