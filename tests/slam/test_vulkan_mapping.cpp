@@ -195,11 +195,11 @@ TEST_F(VulkanMapping, DeviceOptimizerMatchesTheHostLoop) {
 
 TEST_F(VulkanMapping, IterationsSendOnlyCountersOverTheBus) {
   // What crosses between host and device per iteration: the device loop reads the key count,
-  // the visible count, the per-tile pair counts and the loss; the host loop on the same
-  // backend moves the images, their gradients, the parameters' gradients and the map.
+  // the visible count and the loss (12 bytes); the host loop on the same backend
+  // moves the images, their gradients, the parameters' gradients and the map.
   const SynthScene scene = hierslam::testing::small_scene(64, 48, 3);
   const Views views = views_of(scene, 2);
-  const int iterations = 4, tiles = 4 * 3;
+  const int iterations = 4;
   auto per_iteration = [&](MapOptimizer& opt) {
     for (size_t v = 0; v < views.frames.size(); ++v)
       opt.add_view(views.frames[v].color, views.frames[v].depth, views.cameras[v]);
@@ -216,7 +216,7 @@ TEST_F(VulkanMapping, IterationsSendOnlyCountersOverTheBus) {
   const double host_bytes = per_iteration(*host);
   std::printf("bytes per mapping iteration: device loop %.0f, host loop %.0f (%zu Gaussians, 64x48)\n",
               device_bytes, host_bytes, map.size());
-  EXPECT_LE(device_bytes, 4.0 * tiles + 64);
+  EXPECT_LE(device_bytes, 64.0);
   EXPECT_GT(host_bytes, 64.0 * 48 * 4 * 7);  // at least the five forward images
 }
 

@@ -90,8 +90,8 @@ TEST_F(VulkanTracking, EvaluationsSendOnlyTheLossAndTheGradient) {
   for (int i = 0; i < evaluations; ++i) device->evaluate(pose(0.002 * i, 0.0), true);
   const double per_evaluation = double(raster_->transferred_bytes() - before) / evaluations;
   std::printf("bytes per tracking evaluation on the device: %.0f (64x48)\n", per_evaluation);
-  // Key and visible counts, the 12 tiles' pair counts, the loss and two counts, dL/dxi.
-  EXPECT_LE(per_evaluation, 4.0 * 12 + 4 * 2 + 4 * 3 + 4 * 6 + 32);
+  // Key and visible counts, the loss and two counts, dL/dxi: 44 bytes.
+  EXPECT_LE(per_evaluation, 4.0 * 2 + 4 * 3 + 4 * 6 + 16);
 }
 
 TEST_F(VulkanTracking, AFrameOfTheWrongSizeIsAClearError) {

@@ -192,8 +192,9 @@ void ForwardPass::run(VulkanState& s, bool render_semantics, RenderResult& out, 
     out.last_index = ImageI32(W, H, 1);
     s.last_index.download(out.last_index.data.data(), 4 * pixels);
   }
-  std::vector<uint32_t> tile_pairs(s.tiles);
-  s.tile_pairs.download(tile_pairs.data(), 4 * s.tiles);
+  // The pair count is a statistic for callers of forward(); the device loops skip its read.
+  std::vector<uint32_t> tile_pairs(download_images ? s.tiles : 0);
+  if (download_images) s.tile_pairs.download(tile_pairs.data(), 4 * s.tiles);
   out.stats.blend_ms = ms_since(t0);
 
   out.stats.gaussians = N;

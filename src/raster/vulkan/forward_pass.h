@@ -22,8 +22,8 @@ class ForwardPass {
 
   /// Runs the stages for the map in `state.map` (already synced) and the camera in
   /// `state.camera`, fills `state`'s buffers and counts, and writes the stats of `out` and,
-  /// with `download_images`, its images (without, they stay on the device only: a device
-  /// map optimizer's iteration).
+  /// with `download_images`, its images (without, they stay on the device only, and
+  /// stats.pairs is left 0: a device loop's iteration).
   void run(VulkanState& state, bool render_semantics, RenderResult& out, bool download_images = true);
 
  private:
