@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <string>
@@ -258,6 +259,49 @@ TEST_F(VulkanMapping, BadViewsAreClearErrors) {
   EXPECT_EQ(opt->add_view(views.frames[0].color, views.frames[0].depth, views.cameras[0]), 0);
   EXPECT_GT(opt->iterate(0), 0.0);
   EXPECT_EQ(opt->size(), map.size());
+}
+
+TEST_F(VulkanMapping, BadSemanticInputsAreClearErrors) {
+  const ClassTree tree = ClassTree::load(std::string(HIERSLAM_SOURCE_DIR) + "/data/trees/replica.json");
+  const SynthScene scene = hierslam::testing::small_scene(48, 40, 2);
+  const Views views = views_of(scene, 1);
+  RasterSettings settings;
+  settings.render_semantics = true;
+  const GaussianMap map = map_to_optimise(scene, tree.dims());
+  auto opt = raster_->device_map_optimizer(map, settings, MapLossWeights{}, MapAdamSettings{});
+  ASSERT_TRUE(opt);
+  ASSERT_TRUE(opt->computes_semantic_loss());
+  opt->add_view(views.frames[0].color, views.frames[0].depth, views.cameras[0]);
+  const auto message = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  SemanticTerm term;
+  term.inter = 1;
+  EXPECT_NE(message([&] { opt->iterate_with_semantics(0, term, nullptr); }).find("before set_semantic_loss"),
+            std::string::npos);
+  SemanticLossTables wrong = slam::semantic_loss_tables(tree);
+  wrong.dims += 1;
+  EXPECT_NE(message([&] { opt->set_semantic_loss(wrong); }).find("D = " + std::to_string(tree.dims() + 1)),
+            std::string::npos);
+  opt->set_semantic_loss(slam::semantic_loss_tables(tree));
+  EXPECT_NE(message([&] { opt->iterate_with_semantics(0, term, nullptr); }).find("no semantic targets"),
+            std::string::npos);
+  EXPECT_NE(message([&] { opt->set_view_targets(0, ImageI32(40, 40, 1), 0); }).find("40x40x1"), std::string::npos);
+  term.cross = 1;  // without F
+  opt->set_view_targets(0, semantic_targets(tree, views.frames[0].labels), 1);
+  EXPECT_NE(message([&] { opt->iterate_with_semantics(0, term, nullptr); }).find("F's parameters"), std::string::npos);
+  // The host optimizer leaves the semantic loss to its caller and says so.
+  auto cpu = make_cpu_rasterizer();
+  GaussianMap host_map = map;
+  auto host = slam::make_host_map_optimizer(host_map, *cpu, settings, MapLossWeights{}, MapAdamSettings{});
+  EXPECT_FALSE(host->computes_semantic_loss());
+  EXPECT_NE(message([&] { host->set_semantic_loss(slam::semantic_loss_tables(tree)); }).find("SemanticLossFn"),
+            std::string::npos);
 }
 
 TEST_F(VulkanMapping, PruningEverythingLeavesAnEmptyMapThatStillIterates) {
