@@ -50,6 +50,10 @@ class Dataset {
   virtual bool has_labels() const = 0;
   /// The dataset's class list (empty when it has none).
   virtual std::vector<ClassInfo> classes() const = 0;
+  /// What opening the sequence noticed and accepted, one line each, for the log: poses projected
+  /// onto the nearest rigid transform (how many, the largest error), default intrinsics used
+  /// for a missing camera file.
+  virtual std::vector<std::string> notes() const { return {}; }
   /// Reads frame i; throws hierslam::Error naming the file on a missing, corrupt or mis-sized file.
   virtual Frame load(size_t i) const = 0;
   /// Frame i's ground-truth camera-to-world pose (what load(i) would give), without its images.

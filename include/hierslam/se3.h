@@ -32,5 +32,14 @@ Mat4 se3_left_update(const Vec6& xi, const Mat4& T);
 Mat4 se3_orthonormalize(const Mat4& T);
 /// True when T is finite, its last row is (0 0 0 1) and its rotation is orthonormal to `tol`.
 bool is_valid_rigid(const Mat4& T, double tol = 1e-4);
+/// How far T is from a rigid transform: the largest of |R^T R - I| (entrywise), the last row's
+/// distance from (0 0 0 1), and 1 + |det R| when det R <= 0 (a reflection is never rigid).
+/// Infinite when T is not finite.
+double rigid_error(const Mat4& T);
+/// The rigid transform nearest to T: its rotation block replaced by the rotation nearest to it
+/// in the Frobenius norm (U V^T of its SVD), translation kept, last row (0 0 0 1). Meant for
+/// matrices that are rigid up to rounding (poses stored with few digits); check rigid_error
+/// first, since any matrix has a nearest rotation.
+Mat4 nearest_rigid(const Mat4& T);
 
 }  // namespace hierslam

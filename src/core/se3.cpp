@@ -1,6 +1,10 @@
 #include <hierslam/se3.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include <Eigen/SVD>
 
 namespace hierslam {
 
@@ -83,6 +87,30 @@ bool is_valid_rigid(const Mat4& T, double tol) {
   const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
   return (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < tol &&
          R.determinant() > 0;
+}
+
+double rigid_error(const Mat4& T) {
+  if (!T.allFinite()) return std::numeric_limits<double>::infinity();
+  const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
+  const double det = R.determinant();
+  if (det <= 0) return 1 + std::abs(det);
+  const double last_row = (T.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff();
+  const double orthonormal = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  return std::max(last_row, orthonormal);
+}
+
+Mat4 nearest_rigid(const Mat4& T) {
+  // Polar decomposition: the rotation nearest to R is U V^T (with the smallest singular
+  // direction flipped when that would be a reflection).
+  const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d U = svd.matrixU();
+  const Eigen::Matrix3d V = svd.matrixV();
+  if ((U * V.transpose()).determinant() < 0) U.col(2) *= -1;
+  Mat4 out = Mat4::Identity();
+  out.topLeftCorner<3, 3>() = U * V.transpose();
+  out.topRightCorner<3, 1>() = T.topRightCorner<3, 1>();
+  return out;
 }
 
 }  // namespace hierslam

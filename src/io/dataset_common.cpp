@@ -32,6 +32,19 @@ std::vector<NumberedFile> numbered_files(const fs::path& dir, const std::string&
   return files;
 }
 
+void require_consecutive(const std::vector<NumberedFile>& files, const fs::path& dir,
+                         const std::function<std::string(long)>& name_of) {
+  for (size_t i = 1; i < files.size(); ++i) {
+    if (files[i].number == files[i - 1].number)
+      throw Error(files[i].path.string() + ": frame " + std::to_string(files[i].number) +
+                  " is there twice (also as " + files[i - 1].path.filename().string() + ")");
+    if (files[i].number != files[i - 1].number + 1)
+      throw Error((dir / name_of(files[i - 1].number + 1)).string() + ": missing (the sequence has frames " +
+                  std::to_string(files.front().number) + " to " + std::to_string(files.back().number) +
+                  ", and each needs its files)");
+  }
+}
+
 std::optional<fs::path> first_existing_file(const std::vector<fs::path>& candidates) {
   for (const fs::path& p : candidates)
     if (fs::is_regular_file(p)) return p;

@@ -6,6 +6,7 @@
 // returns them as a SequenceIndex; one Dataset implementation (file_dataset.cpp) then applies
 // the DatasetOptions and reads, checks, crops and resizes a frame's files on load().
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -42,6 +43,8 @@ struct SequenceIndex {
   bool resize_to_depth = false;
   std::vector<ClassInfo> classes;
   std::vector<FrameSource> frames;  ///< every frame of the sequence, in order
+  /// What the indexer noticed and accepted, for the log (Dataset::notes).
+  std::vector<std::string> notes;
 };
 
 // The indexers, one per dataset kind. Each throws hierslam::Error saying where it looked and how
@@ -67,6 +70,12 @@ struct NumberedFile {
 /// number (so "10.jpg" comes after "2.jpg"). Empty when the folder does not exist.
 std::vector<NumberedFile> numbered_files(const std::filesystem::path& dir, const std::string& prefix,
                                          const std::string& extension);
+
+/// Throws naming the first missing file when the numbers of `files` (sorted) are not consecutive:
+/// datasets that number their frames one by one and match poses by position (Replica, ICL) would
+/// otherwise drop a frame and shift what follows. `name_of` gives the file name of a number.
+void require_consecutive(const std::vector<NumberedFile>& files, const std::filesystem::path& dir,
+                         const std::function<std::string(long)>& name_of);
 
 /// The first of `candidates` that is a regular file, if any.
 std::optional<std::filesystem::path> first_existing_file(

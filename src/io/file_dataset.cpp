@@ -52,6 +52,7 @@ class FileDataset final : public Dataset {
   Intrinsics intrinsics() const override { return delivered_; }
   bool has_labels() const override { return has_labels_; }
   std::vector<ClassInfo> classes() const override { return index_.classes; }
+  std::vector<std::string> notes() const override { return index_.notes; }
 
   Frame load(size_t i) const override {
     const FrameSource& source = at(i);

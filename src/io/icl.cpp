@@ -61,13 +61,30 @@ SequenceIndex index_icl(const std::string& data_root, const std::string& sequenc
   index.intrinsics = default_icl_intrinsics();
   if (fs::is_regular_file(seq / "camera_primesense.json"))
     index.intrinsics = read_open3d_intrinsics_json((seq / "camera_primesense.json").string());
+  else
+    index.notes.push_back(seq.string() + ": no camera_primesense.json; using ICL-NUIM's camera (640x480, "
+                          "fx = fy = 525 as the Open3D layout)");
 
   std::vector<NumberedFile> images = numbered_files(image_dir, "", ".jpg");
   if (images.empty()) images = numbered_files(image_dir, "", ".png");
   if (images.empty()) throw Error(image_dir.string() + ": no %05d.jpg (or .png) images");
+  // Poses are matched to images by position, so a gap would shift every later pose.
+  const std::string first_name = images.front().path.filename().string();
+  const std::string extension = images.front().path.extension().string();
+  const int digits = int(first_name.size() - extension.size());
+  require_consecutive(images, image_dir, [&](long n) {
+    std::string name = std::to_string(n);
+    if (int(name.size()) < digits) name.insert(0, size_t(digits) - name.size(), '0');
+    return name + extension;
+  });
 
   std::vector<std::optional<Mat4>> poses;
-  if (const auto log = find_trajectory_log(seq)) poses = read_open3d_log(log->string());
+  if (const auto log = find_trajectory_log(seq)) {
+    PoseRepairs repairs;
+    poses = read_open3d_log(log->string(), &repairs);
+    if (const std::string note = repairs.note(log->string(), poses.size()); !note.empty())
+      index.notes.push_back(note);
+  }
 
   for (size_t i = 0; i < images.size(); ++i) {
     FrameSource frame;

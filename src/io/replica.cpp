@@ -55,13 +55,20 @@ SequenceIndex index_replica(const std::string& data_root, const std::string& seq
     const CamParams params = read_cam_params_json(cam->string());
     index.intrinsics = params.intrinsics;
     index.depth_scale = params.depth_scale.value_or(kDefaultDepthScale);
+  } else {
+    index.notes.push_back(seq.string() + ": no cam_params.json in it or in " + root.string() +
+                          "; using NICE-SLAM's Replica camera (1200x680, fx = fy = 600, depth scale 6553.5)");
   }
   if (const auto list = first_existing_file({seq / "info_semantic.json", root / "info_semantic.json"}))
     index.classes = read_class_list(list->string());
 
   const std::vector<NumberedFile> images = numbered_files(results, "frame", ".jpg");
   if (images.empty()) throw Error(results.string() + ": no frame%06d.jpg images");
-  const std::vector<std::optional<Mat4>> poses = read_matrix_per_line_trajectory(traj.string());
+  require_consecutive(images, results, [](long n) { return padded("frame%06ld.jpg", n); });
+  PoseRepairs repairs;
+  const std::vector<std::optional<Mat4>> poses = read_matrix_per_line_trajectory(traj.string(), &repairs);
+  if (const std::string note = repairs.note(traj.string(), poses.size()); !note.empty())
+    index.notes.push_back(note);
   // traj.txt may hold the poses of a longer sequence than the images present, never fewer.
   if (images.back().number >= static_cast<long>(poses.size()))
     throw Error(traj.string() + ": holds " + std::to_string(poses.size()) + " poses, but " +

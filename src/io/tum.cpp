@@ -101,6 +101,9 @@ SequenceIndex index_tum(const std::string& data_root, const std::string& sequenc
     index.depth_scale = params.depth_scale.value_or(kDepthScale);
   } else if (const auto k = tum_intrinsics_from_name(sequence)) {
     index.intrinsics = *k;
+    index.notes.push_back(seq.string() + ": no cam_params.json; using the published calibration of the "
+                          "freiburg camera its name gives (" + std::to_string(k->width) + "x" +
+                          std::to_string(k->height) + ", fx " + std::to_string(k->fx).substr(0, 5) + ")");
   } else {
     throw Error("tum: cannot tell the camera of " + seq.string() +
                 " from its name (no freiburg1/2/3 in it); put a cam_params.json in it or in " +

@@ -18,9 +18,13 @@ inline void check_camera(const Camera& camera) {
     throw Error("rasterizer: invalid intrinsics (fx " + std::to_string(k.fx) + ", fy " +
                 std::to_string(k.fy) + ", size " + std::to_string(k.width) + "x" +
                 std::to_string(k.height) + ")");
-  if (!is_valid_rigid(camera.world_to_camera)) {
+  constexpr double kTolerance = 1e-4;  // is_valid_rigid's; the dataset readers project poses exactly
+  if (!is_valid_rigid(camera.world_to_camera, kTolerance)) {
     std::ostringstream m;
-    m << "rasterizer: the world-to-camera pose is not a finite rigid transform:\n"
+    m << "rasterizer: the world-to-camera pose is not a finite rigid transform (error "
+      << rigid_error(camera.world_to_camera) << ", tolerance " << kTolerance
+      << "; poses read from files are projected by the dataset readers, so this one was made "
+         "elsewhere):\n"
       << camera.world_to_camera;
     throw Error(m.str());
   }
