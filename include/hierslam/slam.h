@@ -111,6 +111,8 @@ class SlamSystem {
 
   /// Tracks frame `frame.index` (which must be the next one), then maps when it is due:
   /// track(frame), then map_step() at frame 0 and every t with (t + 1) % map_every == 0.
+  /// When an interrupt is requested (interrupt.h) it stops within the current iteration,
+  /// restores the state of the last completed frame and throws Interrupted.
   FrameReport process(const Frame& frame);
 
   /// The tracking half of process(): estimates the pose of frame `frame.index` (which must be

@@ -3,10 +3,12 @@
 // window of overlapping keyframes: map_step) runs at frame 0 and every t with (t + 1) % map_every
 // == 0. process() is the two in that order.
 #include <hierslam/error.h>
+#include <hierslam/interrupt.h>
 #include <hierslam/map_init.h>
 #include <hierslam/slam.h>
 
 #include <algorithm>
+#include <optional>
 #include <string>
 
 #include "slam/mapping/keyframes.h"
@@ -63,9 +65,35 @@ size_t SlamSystem::keyframe_bytes() const {
 bool SlamSystem::mapping_due(int t) const { return t == 0 || (t + 1) % impl_->config.mapping.map_every == 0; }
 
 FrameReport SlamSystem::process(const Frame& frame) {
-  FrameReport report = track(frame);
-  if (mapping_due(report.index)) map_into(report);
-  return report;
+  // An interrupt (interrupt.h) thrown from inside tracking or mapping leaves the frame half
+  // done; undo what it changed, so that the state (and a checkpoint written now) is that of the
+  // last completed frame. Tracking changes only counters and appends; mapping changes the map
+  // and F in place, so those are copied before (a copy costs ~1% of a mapping step).
+  Impl& s = *impl_;
+  const size_t frames_before = s.trajectory.size(), keyframes_before = s.keyframes.size();
+  const double radius_before = s.scene_radius, loss_before = s.last_loss_per_pixel;
+  std::optional<GaussianMap> map_before;
+  std::optional<LinearHead> head_before;
+  try {
+    if (frames_before == 0) map_before = s.map;  // frame 0 seeds the map in track()
+    FrameReport report = track(frame);
+    if (mapping_due(report.index)) {
+      if (!map_before) map_before = s.map;
+      if (s.semantics) head_before = s.semantics->head();
+      map_into(report);
+    }
+    return report;
+  } catch (const Interrupted&) {
+    s.trajectory.resize(frames_before);
+    s.keyframes.resize(keyframes_before);
+    s.scene_radius = radius_before;
+    s.last_loss_per_pixel = loss_before;
+    if (map_before) s.map = std::move(*map_before);
+    if (head_before) s.semantics->head() = std::move(*head_before);
+    s.last_frame.reset();
+    s.last_frame_is_keyframe = false;
+    throw;
+  }
 }
 
 FrameReport SlamSystem::track(const Frame& frame) {

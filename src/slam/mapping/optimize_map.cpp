@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstddef>
 
+#include <hierslam/interrupt.h>
+
 #include "slam/host_loops.h"
 #include "slam/mapping/host_map_optimizer.h"
 #include "slam/mapping/mapper.h"
@@ -111,6 +113,7 @@ MappingStats optimize_map(GaussianMap& map, const std::vector<WindowView>& windo
   const PruneThresholds prune = prune_thresholds(config, scene_radius);
 
   for (int it = 0; it < config.iterations; ++it) {
+    throw_if_interrupted();  // Ctrl-C stops within the iteration (interrupt.h)
     const size_t v = pick.below(window.size());
     const WindowView& view = window[v];
     const bool labelled = render_semantics && !view.labels.empty();

@@ -7,6 +7,7 @@
 #include <limits>
 #include <cmath>
 
+#include <hierslam/interrupt.h>
 #include <hierslam/tracking.h>
 
 #include "slam/tracking/optimizers.h"
@@ -40,6 +41,7 @@ class AdamTracker final : public PoseOptimizer {
     // counts and dL/dxi come back), else on the host (pose_objective.h).
     const std::unique_ptr<PoseObjective> objective = make_pose_objective(map, frame, rasterizer, config);
     for (int it = 0; it <= config.iterations; ++it) {
+      throw_if_interrupted();  // Ctrl-C stops within the iteration (interrupt.h)
       const bool last = it == config.iterations;
       const PoseLoss loss = objective->evaluate(camera.world_to_camera, !last);
       ++result.renders;

@@ -34,6 +34,7 @@
 
 #include <ceres/ceres.h>
 
+#include <hierslam/interrupt.h>
 #include <hierslam/tracking.h>
 
 #include "slam/tracking/frame_pyramid.h"
@@ -192,6 +193,9 @@ ceres::Solver::Options solver_options(const TrackingConfig& config, bool coarse)
 class StopAfterFailedSteps final : public ceres::IterationCallback {
  public:
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    // An interrupt ends the solve here; solve_level then throws Interrupted (an exception
+    // must not cross Ceres' own frames).
+    if (interrupt_requested()) return ceres::SOLVER_ABORT;
     if (s.iteration == 0) return ceres::SOLVER_CONTINUE;  // the start, no step taken
     failed_in_a_row_ = s.step_is_successful ? 0 : failed_in_a_row_ + 1;
     return failed_in_a_row_ >= 2 ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
@@ -245,6 +249,7 @@ LevelOutcome solve_level(const GaussianMap& map, const Frame& frame, Rasterizer&
   options.callbacks.push_back(&stop);
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
+  throw_if_interrupted();
   out.pose = parameters_to_pose(x);
   out.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
   out.renders = at.renders();
