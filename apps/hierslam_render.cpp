@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
     auto raster = make_rasterizer(args.get("--backend"), &note);
     if (!note.empty()) std::fprintf(stderr, "hierslam_render: %s\n", note.c_str());
     std::vector<double> psnrs, depth_l1s, render_ms;
-    size_t skipped = 0;
+    size_t skipped = 0, unscorable = 0;
     cli::Progress progress("rendering", dataset->size());
     std::ofstream table(fs::path(out) / "frames.csv");
     table << "frame,psnr_db,depth_l1_cm,render_ms,visible,pairs\n";
@@ -100,6 +100,13 @@ int main(int argc, char** argv) {
       const RenderResult r = raster->forward(map, cam, settings);
       const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
+      if (const std::string why = unscorable_reason(r.depth, f.depth); !why.empty()) {
+        ++unscorable;
+        std::fprintf(stderr, "\nhierslam_render: frame %zu not scored: %s\n", i, why.c_str());
+        table << i << ",,," << ms << "," << r.stats.visible << "," << r.stats.pairs << "\n";
+        progress.update(i + 1, "not scored: " + why);
+        continue;
+      }
       ImageF rendered = r.color, observed = f.color;
       zero_invalid_depth(rendered, f.depth);
       zero_invalid_depth(observed, f.depth);
@@ -128,6 +135,7 @@ int main(int argc, char** argv) {
     };
     std::printf("\n%-28s %s\n", "frames rendered", std::to_string(psnrs.size()).c_str());
     if (skipped) std::printf("%-28s %zu (no ground-truth pose)\n", "frames skipped", skipped);
+    if (unscorable) std::printf("%-28s %zu (no valid depth, or the render covers none of it)\n", "frames not scored", unscorable);
     std::printf("%-28s %zu\n", "gaussians", map.size());
     std::printf("%-28s %.2f dB (frames after 0 show what one frame's map cannot)\n", "PSNR mean",
                 mean(std::vector<double>(psnrs.begin() + std::min<size_t>(1, psnrs.size()), psnrs.end())));

@@ -2,6 +2,8 @@
 // A small command-line parser shared by the apps: `--name value` flags and `--switch`es, each
 // with help text; `--help` prints them; an unknown flag or a bad value is an error naming it.
 #include <algorithm>
+#include <cerrno>
+#include <climits>
 #include <cstdlib>
 #include <iostream>
 #include <map>
@@ -78,11 +80,17 @@ class Parser {
     return find(name) ? find(name)->default_value : std::string();
   }
   bool get_switch(const std::string& name) const { return has(name); }
-  long get_int(const std::string& name) const {
+  /// The integer value of `name`, which must lie in [min, max] (by default what an int holds,
+  /// so that a cast to int never wraps), else a usage error naming the flag and the range.
+  long get_int(const std::string& name, long min = INT_MIN, long max = INT_MAX) const {
     const std::string v = get(name);
     char* end = nullptr;
+    errno = 0;
     const long x = std::strtol(v.c_str(), &end, 10);
     if (v.empty() || *end) fail("option " + name + " needs an integer, got '" + v + "'");
+    if (errno == ERANGE || x < min || x > max)
+      fail("option " + name + " must be in " + std::to_string(min) + " .. " + std::to_string(max) +
+           ", got " + v);
     return x;
   }
   double get_double(const std::string& name) const {

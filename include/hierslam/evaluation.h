@@ -99,6 +99,11 @@ double ms_ssim(const ImageF& a, const ImageF& b);
 /// finite). (The reference code masks with observed > 0 only.) Throws when no pixel is valid.
 double depth_l1(const ImageF& rendered, const ImageF& observed);
 
+/// Why a frame cannot be scored against its render, or empty when it can: the observed depth
+/// has no valid pixel (PSNR would then compare two black images), or the rendered depth is valid
+/// at none of them (depth L1 has no pixel). Runs skip such frames and count them.
+std::string unscorable_reason(const ImageF& rendered_depth, const ImageF& observed_depth);
+
 // ---------------------------------------------------------------------------------------------
 // Semantics (class ids per pixel, W x H x 1; 0 = void, a class like the others here)
 

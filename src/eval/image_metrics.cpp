@@ -55,4 +55,21 @@ double depth_l1(const ImageF& rendered, const ImageF& observed) {
   return sum / count;
 }
 
+std::string unscorable_reason(const ImageF& rendered, const ImageF& observed) {
+  if (rendered.width != observed.width || rendered.height != observed.height ||
+      rendered.channels != 1 || observed.channels != 1)
+    throw Error("unscorable_reason: depths must be W x H x 1 of one size, got " + shape_text(rendered) +
+                " and " + shape_text(observed));
+  size_t observed_valid = 0, both = 0;
+  for (size_t p = 0; p < observed.data.size(); ++p) {
+    if (!valid_depth(observed.data[p])) continue;
+    ++observed_valid;
+    both += valid_depth(rendered.data[p]);
+  }
+  if (observed_valid == 0) return "the frame has no valid depth";
+  if (both == 0)
+    return "the render covers none of the frame's " + std::to_string(observed_valid) + " valid-depth pixels";
+  return "";
+}
+
 }  // namespace hierslam

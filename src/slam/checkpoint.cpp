@@ -3,6 +3,10 @@
 // frame (random.h) and the mapping optimizer is re-created every step, so nothing else is
 // needed for a resumed run to match an uninterrupted one bit for bit. The file is written to
 // a temporary name and renamed, so a run stopped while writing keeps the previous checkpoint.
+//
+// Layout: magic, the fields, a 64-bit FNV-1a checksum of everything before it, magic again.
+// The checksum is verified before anything is parsed, so a damaged file (a flipped byte, a cut)
+// is refused as a whole instead of resuming with different numbers.
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
@@ -18,28 +22,87 @@
 namespace hierslam {
 namespace {
 
-constexpr char kMagic[8] = {'H', 'S', 'C', 'K', 'P', 'T', '0', '2'};
+constexpr char kMagic[8] = {'H', 'S', 'C', 'K', 'P', 'T', '0', '3'};
+
+// FNV-1a, 64 bits: no table, fast enough for a checkpoint (~1 GB/s), and any flipped byte
+// changes it.
+class Checksum {
+ public:
+  void add(const void* p, size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < n; ++i) h_ = (h_ ^ b[i]) * 0x100000001b3ull;
+  }
+  uint64_t value() const { return h_; }
+
+ private:
+  uint64_t h_ = 0xcbf29ce484222325ull;
+};
 
 class Writer {
  public:
   explicit Writer(std::ofstream& out) : out_(out) {}
+  void raw(const void* p, size_t n) {
+    out_.write(static_cast<const char*>(p), std::streamsize(n));
+    sum_.add(p, n);
+  }
   template <typename T>
-  void pod(const T& v) { out_.write(reinterpret_cast<const char*>(&v), sizeof v); }
+  void pod(const T& v) { raw(&v, sizeof v); }
   template <typename T>
   void vec(const std::vector<T>& v) {
     pod(uint64_t(v.size()));
-    out_.write(reinterpret_cast<const char*>(v.data()), std::streamsize(v.size() * sizeof(T)));
+    raw(v.data(), v.size() * sizeof(T));
   }
   void floats(const float* p, size_t n) {
     pod(uint64_t(n));
-    out_.write(reinterpret_cast<const char*>(p), std::streamsize(n * sizeof(float)));
+    raw(p, n * sizeof(float));
   }
   void str(const std::string& s) { vec(std::vector<char>(s.begin(), s.end())); }
-  void mat(const Mat4& m) { out_.write(reinterpret_cast<const char*>(m.data()), sizeof(double) * 16); }
+  void mat(const Mat4& m) { raw(m.data(), sizeof(double) * 16); }
+  /// The checksum of everything written so far, then the closing magic.
+  void close() {
+    const uint64_t sum = sum_.value();
+    out_.write(reinterpret_cast<const char*>(&sum), sizeof sum);
+    out_.write(kMagic, sizeof kMagic);
+  }
 
  private:
   std::ofstream& out_;
+  Checksum sum_;
 };
+
+// Checks the end marker and the checksum of the whole file, reading it once in blocks.
+void verify_checkpoint_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) throw Error(path + ": cannot open checkpoint");
+  const std::streamoff size = in.tellg();
+  constexpr std::streamoff kTrailer = sizeof(uint64_t) + sizeof kMagic;
+  char magic[8] = {};
+  in.seekg(0);
+  in.read(magic, sizeof magic);
+  if (!in || std::memcmp(magic, kMagic, sizeof magic) != 0)
+    throw Error(path + ": not a hierslam checkpoint (or of another version)");
+  if (size < std::streamoff(sizeof kMagic) + kTrailer)
+    throw Error(path + ": corrupt checkpoint (it ends early: " + std::to_string(size) + " bytes)");
+  Checksum sum;
+  sum.add(magic, sizeof magic);
+  std::vector<char> block(1 << 20);
+  for (std::streamoff left = size - kTrailer - std::streamoff(sizeof magic); left > 0;) {
+    const std::streamoff n = std::min<std::streamoff>(left, std::streamoff(block.size()));
+    in.read(block.data(), n);
+    if (!in) throw Error(path + ": cannot read the checkpoint");
+    sum.add(block.data(), size_t(n));
+    left -= n;
+  }
+  uint64_t stored = 0;
+  char end[8] = {};
+  in.read(reinterpret_cast<char*>(&stored), sizeof stored);
+  in.read(end, sizeof end);
+  if (!in || std::memcmp(end, kMagic, sizeof end) != 0)
+    throw Error(path + ": corrupt checkpoint (no end marker: the file is cut short or overwritten)");
+  if (stored != sum.value())
+    throw Error(path + ": corrupt checkpoint (its checksum does not match its contents: the file "
+                "was damaged after it was written); nothing was resumed");
+}
 
 class Reader {
  public:
@@ -89,7 +152,7 @@ void SlamSystem::save_checkpoint(const std::string& path) const {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw Error(tmp + ": cannot write checkpoint");
     Writer w(out);
-    out.write(kMagic, sizeof kMagic);
+    w.raw(kMagic, sizeof kMagic);
     w.str(slam_config_to_json(s.config));
     w.pod(s.intrinsics);
     w.pod(uint64_t(s.num_frames));
@@ -124,7 +187,7 @@ void SlamSystem::save_checkpoint(const std::string& path) const {
       w.vec(adam.second_moment);
       w.pod(int32_t(adam.steps));
     }
-    out.write(kMagic, sizeof kMagic);  // a complete file ends with the magic again
+    w.close();  // checksum, then the magic again: a complete file
     if (!out) throw Error(tmp + ": writing the checkpoint failed (disk full?)");
   }
   std::error_code ec;
@@ -133,6 +196,7 @@ void SlamSystem::save_checkpoint(const std::string& path) const {
 }
 
 void SlamSystem::load_checkpoint(const std::string& path) {
+  verify_checkpoint_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open checkpoint");
   Reader r(in, path);
@@ -194,9 +258,10 @@ void SlamSystem::load_checkpoint(const std::string& path) {
     if (head_params.size() != s.semantics->head().parameters().size())
       throw Error(path + ": the checkpoint's semantic head does not fit this tree");
   }
+  r.pod<uint64_t>();  // the checksum, verified above
   char end[8];
   in.read(end, sizeof end);
-  if (!in || std::memcmp(end, kMagic, sizeof end) != 0) r.fail("no end marker: the file is cut short");
+  if (!in || std::memcmp(end, kMagic, sizeof end) != 0) r.fail("no end marker where the fields end");
 
   s.num_frames = num_frames;
   s.scene_radius = scene_radius;

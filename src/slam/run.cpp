@@ -1,6 +1,7 @@
 // A whole run: the frame loop with checkpoints, then evaluation and the output files.
 #include <hierslam/error.h>
 #include <hierslam/evaluation.h>
+#include <hierslam/interrupt.h>
 #include <hierslam/map_io.h>
 #include <hierslam/run.h>
 #include <hierslam/visualization.h>
@@ -14,6 +15,9 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <set>
+#include <climits>
+#include <functional>
 
 #include <nlohmann/json.hpp>
 
@@ -84,6 +88,28 @@ std::vector<StampedPose> stamped(const std::vector<Mat4>& world_to_camera, const
   return out;
 }
 
+// Label ids that are no class of the tree are ignored by the losses (semantics.h); say which,
+// once each, since a wrong tree for a dataset otherwise trains on nothing without a word.
+void warn_unknown_labels(const Frame& frame, const ClassTree& tree, std::set<int>& said,
+                         const std::function<void(const std::string&)>& say) {
+  std::set<int> fresh;
+  int last_known = INT_MIN;  // label images are mostly runs of one id
+  for (int id : frame.labels.data) {
+    if (id == last_known || said.count(id)) continue;
+    if (tree.class_index(id) >= 0) {
+      last_known = id;
+      continue;
+    }
+    fresh.insert(id);
+    said.insert(id);
+  }
+  if (fresh.empty()) return;
+  std::string ids;
+  for (int id : fresh) ids += (ids.empty() ? "" : ", ") + std::to_string(id);
+  say("frame " + std::to_string(frame.index) + ": label ids " + ids + " are not classes of the tree '" +
+      tree.name() + "': their pixels carry no semantic loss");
+}
+
 }  // namespace
 
 RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunOptions& options) {
@@ -91,8 +117,6 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
     if (options.on_message) options.on_message(m);
   };
   const fs::path out(options.out_dir);
-  fs::create_directories(out / "checkpoints");
-  fs::create_directories(out / "renders");
   const fs::path checkpoint = out / "checkpoints" / "latest.bin";
   const fs::path totals_file = out / "checkpoints" / "latest.json";
   const size_t N = dataset.size();
@@ -127,11 +151,26 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
       throw Error(checkpoint.string() + ": no checkpoint to resume from");
     slam.load_checkpoint(checkpoint.string());
     std::ifstream tj(totals_file);
-    if (tj) totals = totals_from(nlohmann::json::parse(tj, nullptr, false));
+    if (tj) {
+      const nlohmann::json j = nlohmann::json::parse(tj, nullptr, false);
+      if (j.is_discarded() || !j.is_object())
+        throw Error(totals_file.string() + ": not valid JSON (the timings saved beside the checkpoint); "
+                    "delete it to resume without the first part's timings");
+      try {
+        totals = totals_from(j);
+      } catch (const nlohmann::json::exception& e) {
+        throw Error(totals_file.string() + ": a timing is not a number (" + e.what() + ")");
+      }
+    } else {
+      say(totals_file.string() + " is missing: the timings in metrics.json will cover only the "
+          "frames run from now on");
+    }
     say("resumed at frame " + std::to_string(slam.frames_processed()) + " from " + checkpoint.string());
-  } else {
-    write_text(out / "config.json", slam_config_to_json(config) + "\n");
   }
+  // Folders only once the inputs passed their checks: a refused run leaves nothing behind.
+  fs::create_directories(out / "checkpoints");
+  fs::create_directories(out / "renders");
+  if (!options.resume) write_text(out / "config.json", slam_config_to_json(config) + "\n");
 
   const auto write_checkpoint = [&] {
     slam.save_checkpoint(checkpoint.string());
@@ -140,6 +179,7 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
   };
 
   RunMetrics metrics;
+  std::set<int> unknown_labels;  // label ids not in the tree, said once each
   for (size_t i = slam.frames_processed(); i < N; ++i) {
     if (options.should_stop && options.should_stop()) {
       write_checkpoint();
@@ -151,7 +191,19 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
     }
     const auto t0 = Clock::now();
     const Frame frame = dataset.load(i);
-    const FrameReport report = slam.process(frame);
+    if (level_tree) warn_unknown_labels(frame, *level_tree, unknown_labels, say);
+    FrameReport report;
+    try {
+      report = slam.process(frame);
+    } catch (const Interrupted&) {
+      // process() undid the unfinished frame: the checkpoint holds frames 0 .. i - 1.
+      write_checkpoint();
+      say("interrupted in frame " + std::to_string(i) + ": checkpoint of the " + std::to_string(i) +
+          " completed frames written, resume with --resume " + out.string());
+      metrics.stopped = true;
+      metrics.frames_done = i;
+      return metrics;
+    }
     totals.wall_seconds += seconds_since(t0);
     if (report.tracked) {
       totals.tracking_seconds += report.tracking.seconds;
@@ -181,6 +233,7 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
   std::vector<StampedPose> gt_stamped;
   float max_depth = 0.f;
   std::vector<double> psnrs, ssims, msssims, depth_l1s, render_ms;
+  size_t eval_skipped = 0;
   RasterSettings plain;
   plain.render_semantics = semantic;
   const SemanticTrainer* sem = slam.semantics();
@@ -188,20 +241,41 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
   const bool flat_mode = options.semantic_mode == "flat";
   std::vector<double> miou_frames;
   std::vector<std::vector<double>> miou_level_frames(levels);
+  // The outputs that need no images first (ground truth, map): a frame that fails to load
+  // below cannot take them with it.
   for (size_t i = 0; i < N; ++i) {
-    // Ground truth of every frame; images only for the evaluated ones.
     const std::optional<Mat4> gt = dataset.ground_truth(i);
     est_c2w.push_back(se3_inverse(est[i]));
     gt_valid.push_back(bool(gt));
     gt_c2w.push_back(gt.value_or(Mat4::Identity()));
     if (gt) gt_stamped.push_back({dataset.timestamp(i), *gt});
+  }
+  const bool any_gt = std::count(gt_valid.begin(), gt_valid.end(), true) > 0;
+  if (any_gt) write_tum_trajectory((out / "traj_gt.txt").string(), gt_stamped);
+  save_map_ply((out / "map.ply").string(), map);
+  for (size_t i = 0; i < N; ++i) {
     if (!is_eval_frame(i, size_t(config.eval_every))) continue;
+    if (interrupt_requested()) {
+      // Every frame is done and checkpointed; --resume evaluates again from the checkpoint.
+      say("interrupted during evaluation: the checkpoint holds all " + std::to_string(N) +
+          " frames, --resume " + out.string() + " evaluates them");
+      metrics.stopped = true;
+      metrics.frames_done = N;
+      return metrics;
+    }
     const Frame f = dataset.load(i);
     for (float d : f.depth.data) max_depth = std::max(max_depth, d);
     const Camera cam{f.intrinsics, est[i]};
     const auto t0 = Clock::now();
     const RenderResult r = slam.rasterizer().forward(map, cam, plain);
     render_ms.push_back(seconds_since(t0) * 1000);
+    // A frame without valid depth, or whose render misses all of it, has no score; skipping
+    // it (and saying so) keeps the run's results instead of losing them to one frame.
+    if (const std::string why = unscorable_reason(r.depth, f.depth); !why.empty()) {
+      say("evaluation: frame " + std::to_string(i) + " skipped: " + why);
+      ++eval_skipped;
+      continue;
+    }
     ImageF rendered = r.color, observed = f.color;
     zero_invalid_depth(rendered, f.depth);
     zero_invalid_depth(observed, f.depth);
@@ -255,22 +329,22 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
   };
   auto& m = metrics.values;
   m["frames"] = double(N);
-  const bool any_gt = std::count(gt_valid.begin(), gt_valid.end(), true) > 0;
   if (any_gt) {
     const AteResult ate = compute_ate(est_c2w, gt_c2w, gt_valid);
     m["ate_rmse_cm"] = ate.rmse * 100;
     m["ate_mean_cm"] = ate.mean * 100;
     m["ate_max_cm"] = ate.max * 100;
-    write_tum_trajectory((out / "traj_gt.txt").string(), gt_stamped);
   }
-  m["psnr_db"] = mean(psnrs);
-  m["ssim"] = mean(ssims);
-  m["ms_ssim"] = mean(msssims);
-  m["depth_l1_cm"] = mean(depth_l1s) * 100;
+  if (!psnrs.empty()) {  // absent, not 0, when every evaluated frame was skipped
+    m["psnr_db"] = mean(psnrs);
+    m["ssim"] = mean(ssims);
+    m["ms_ssim"] = mean(msssims);
+    m["depth_l1_cm"] = mean(depth_l1s) * 100;
+  }
   m["eval_frames"] = double(psnrs.size());
+  m["eval_frames_skipped"] = double(eval_skipped);
   m["num_gaussians"] = double(map.size());
   m["map_bytes"] = double(map.parameter_bytes());
-  save_map_ply((out / "map.ply").string(), map);
   m["ply_bytes"] = double(fs::file_size(out / "map.ply"));
   m["keyframes"] = double(slam.keyframe_count());
   m["keyframe_bytes"] = double(slam.keyframe_bytes());
