@@ -1,7 +1,10 @@
 // ICL-NUIM in the Open3D layout:
-//   <seq>/image/%05d.jpg (or color/%05d.jpg, as Open3D's own test data), depth/%05d.png
+//   <seq>/image/%05d.jpg (or color/%05d.jpg, as Open3D's own test data; or .png), depth/%05d.png
 //   (uint16 mm), camera_primesense.json (Open3D pinhole intrinsics; optional), and a trajectory
 //   in the Open3D .log format (optional): trajectory.log, else the one other .log file.
+// A cam_params.json in <seq> or the data root, as the other readers take, overrides the
+// intrinsics and, with its "scale", the depth scale: scripts/get_dataset.sh writes one for the
+// TUM-format ICL-NUIM archives, whose depth is / 5000 rather than millimetres.
 // Poses are matched to frames in order, as Open3D does.
 #include "io/dataset_common.h"
 #include "io/intrinsics_files.h"
@@ -59,8 +62,13 @@ SequenceIndex index_icl(const std::string& data_root, const std::string& sequenc
   index.path = seq.string();
   index.depth_scale = kDepthScale;
   index.intrinsics = default_icl_intrinsics();
-  if (fs::is_regular_file(seq / "camera_primesense.json"))
+  if (const auto cam = first_existing_file({seq / "cam_params.json", root / "cam_params.json"})) {
+    const CamParams params = read_cam_params_json(cam->string());
+    index.intrinsics = params.intrinsics;
+    index.depth_scale = params.depth_scale.value_or(kDepthScale);
+  } else if (fs::is_regular_file(seq / "camera_primesense.json")) {
     index.intrinsics = read_open3d_intrinsics_json((seq / "camera_primesense.json").string());
+  }
 
   std::vector<NumberedFile> images = numbered_files(image_dir, "", ".jpg");
   if (images.empty()) images = numbered_files(image_dir, "", ".png");

@@ -102,3 +102,27 @@ TEST(Icl, LogErrorsNameFileAndLine) {
   write_text(log, "0 0 1\n2 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
   EXPECT_THROW(open_dataset("icl", root.string(), "living"), Error);
 }
+
+TEST(Icl, CamParamsJsonGivesIntrinsicsAndDepthScale) {
+  // The layout scripts/get_dataset.sh makes of the TUM-format archives: depth / 5000, the
+  // intrinsics in a cam_params.json that wins over camera_primesense.json.
+  const fs::path root = scratch_dir("icl-cam-params");
+  make_icl(root, "living", 2);
+  write_text(root / "living" / "cam_params.json",
+             R"({"camera": {"w": 10, "h": 8, "fx": 21.5, "fy": 22.5, "cx": 4.25, "cy": 3.75, "scale": 5000}})");
+  const auto ds = open_dataset("icl", root.string(), "living");
+  const Intrinsics k = ds->intrinsics();
+  EXPECT_DOUBLE_EQ(k.fx, 21.5);
+  EXPECT_DOUBLE_EQ(k.fy, 22.5);
+  EXPECT_DOUBLE_EQ(k.cx, 4.25);
+  EXPECT_DOUBLE_EQ(k.cy, 3.75);
+  EXPECT_FLOAT_EQ(ds->load(1).depth.at(9, 7), (kDepthBase + 900 + 7 + 1) / 5000.f);
+
+  // In the data root it holds for every sequence there; without "scale" depth stays in mm.
+  fs::remove(root / "living" / "cam_params.json");
+  write_text(root / "cam_params.json",
+             R"({"camera": {"w": 10, "h": 8, "fx": 31, "fy": 32, "cx": 4.5, "cy": 3.5}})");
+  const auto from_root = open_dataset("icl", root.string(), "living");
+  EXPECT_DOUBLE_EQ(from_root->intrinsics().fx, 31);
+  EXPECT_FLOAT_EQ(from_root->load(0).depth.at(9, 7), (kDepthBase + 900 + 7) / 1000.f);
+}
