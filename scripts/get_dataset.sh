@@ -227,7 +227,7 @@ get_replica() {
   for seq in "${todo[@]}"; do
     rm -rf "${root:?}/$seq"
     mv "$unpacked/$seq" "$root/$seq"
-    say "replica/$seq is in $root/$seq"
+    say "replica/$seq is in $root/$seq: build/bin/hierslam_run --dataset replica --seq $seq"
   done
 
   local all=1
@@ -267,7 +267,7 @@ get_tum() {
     die "$tgz does not hold a complete TUM sequence: $what (nothing was moved into $root)"
   rm -rf "${root:?}/$name"
   mv "$seq_dir" "$root/$name"
-  say "tum/$name ($what) is in $root/$name"
+  say "tum/$name ($what) is in $root/$name: build/bin/hierslam_run --dataset tum --seq $name"
   if [ "$FETCHED_IS_OURS" -eq 1 ] && [ "$KEEP_ARCHIVE" -eq 0 ]; then rm -f "$tgz"; fi
 }
 
@@ -319,7 +319,7 @@ get_icl() {
     die "the converted $seq is incomplete: $checked (nothing was moved into $root)"
   rm -rf "${root:?}/$seq"
   mv "$UNPACK_DIR/$seq" "$root/$seq"
-  say "icl/$seq ($what) is in $root/$seq"
+  say "icl/$seq ($what) is in $root/$seq: build/bin/hierslam_run --dataset icl --seq $seq"
   if [ "$KEEP_ARCHIVE" -eq 0 ]; then
     if [ "$tgz_ours" -eq 1 ]; then rm -f "$tgz"; fi
     if [ "$gt_ours" -eq 1 ]; then rm -f "$gt_file"; fi

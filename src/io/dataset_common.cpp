@@ -40,7 +40,14 @@ std::optional<fs::path> first_existing_file(const std::vector<fs::path>& candida
 
 Error missing_sequence_error(const std::string& kind, const fs::path& sequence_dir,
                              const std::string& layout) {
-  return Error(kind + ": no sequence at " + sequence_dir.string() + "; expected " + layout);
+  std::string fetch;
+  if (kind == "replica")
+    fetch = "scripts/get_dataset.sh replica";
+  else if (kind == "tum" || kind == "icl")
+    fetch = "scripts/get_dataset.sh " + kind + " " + sequence_dir.filename().string();
+  std::string message = kind + ": no sequence at " + sequence_dir.string() + "; expected " + layout;
+  if (!fetch.empty()) message += "; fetch it with: " + fetch;
+  return Error(message);
 }
 
 }  // namespace hierslam::io

@@ -72,7 +72,9 @@ std::vector<NumberedFile> numbered_files(const std::filesystem::path& dir, const
 std::optional<std::filesystem::path> first_existing_file(
     const std::vector<std::filesystem::path>& candidates);
 
-/// The error for a missing sequence folder: "<kind>: no sequence at <path>; expected <layout>".
+/// The error for a missing sequence folder: "<kind>: no sequence at <path>; expected <layout>",
+/// then, for the kinds scripts/get_dataset.sh fetches (replica, tum, icl), "; fetch it with:
+/// scripts/get_dataset.sh <kind> [<seq>]".
 Error missing_sequence_error(const std::string& kind, const std::filesystem::path& sequence_dir,
                              const std::string& layout);
 

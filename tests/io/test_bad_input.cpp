@@ -43,11 +43,19 @@ TEST(BadInput, MissingSequenceSaysWhereAndLayout) {
   EXPECT_TRUE(contains(replica, (root / "office0").string())) << replica;
   EXPECT_TRUE(contains(replica, "results/frame%06d.jpg")) << replica;
   EXPECT_TRUE(contains(replica, "traj.txt")) << replica;
+  EXPECT_TRUE(contains(replica, "fetch it with: scripts/get_dataset.sh replica")) << replica;
   for (const char* kind : {"scannet", "tum", "icl"}) {
     const std::string msg = error_of([&] { open_dataset(kind, root.string(), "nothing"); });
     EXPECT_TRUE(contains(msg, (root / "nothing").string())) << msg;
     EXPECT_TRUE(contains(msg, "expected")) << msg;
   }
+  const std::string tum = error_of([&] { open_dataset("tum", root.string(), "rgbd_dataset_freiburg1_desk"); });
+  EXPECT_TRUE(contains(tum, "fetch it with: scripts/get_dataset.sh tum rgbd_dataset_freiburg1_desk")) << tum;
+  const std::string icl = error_of([&] { open_dataset("icl", root.string(), "living_room_traj0"); });
+  EXPECT_TRUE(contains(icl, "fetch it with: scripts/get_dataset.sh icl living_room_traj0")) << icl;
+  // ScanNet is not public: no script fetches it.
+  const std::string scannet = error_of([&] { open_dataset("scannet", root.string(), "scene0000_00"); });
+  EXPECT_FALSE(contains(scannet, "get_dataset.sh")) << scannet;
 }
 
 TEST(BadInput, UnknownKindListsKinds) {
