@@ -167,7 +167,7 @@ TEST(PosePolicy, Open3dLogIsProjectedToo) {
   bool counted = false, default_camera = false;
   for (const std::string& n : dataset->notes()) {
     counted |= contains(n, "2 of 2 poses");
-    default_camera |= contains(n, "no camera_primesense.json");
+    default_camera |= contains(n, "camera_primesense.json; using");
   }
   EXPECT_TRUE(counted);
   EXPECT_TRUE(default_camera) << "a missing camera file is said, not passed over";
