@@ -1,8 +1,15 @@
 #pragma once
-// Small helpers shared by the tests: where the real sample data is, scratch folders.
+// Small helpers shared by the tests: where the real sample data is, scratch folders, files as
+// bytes, and the message of an expected hierslam::Error.
+#include <gtest/gtest.h>
+#include <hierslam/error.h>
+
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <functional>
 #include <random>
+#include <sstream>
 #include <string>
 #include <unistd.h>
 
@@ -24,6 +31,27 @@ inline std::filesystem::path scratch_dir(const std::string& name) {
   fs::create_directories(p);
   return p;
 }
+
+/// The whole file as bytes ("" when it cannot be read).
+inline std::string read_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// Runs `f`, expects a hierslam::Error and returns its message (a test failure when none comes).
+inline std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected a hierslam::Error";
+  return "";
+}
+
+inline bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 }  // namespace hierslam::testing
 

@@ -22,17 +22,9 @@
 
 namespace fs = std::filesystem;
 using namespace hierslam;
+using namespace hierslam::testing;
 
 namespace {
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 struct Result {
   int code = -1;

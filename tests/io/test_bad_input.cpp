@@ -11,19 +11,6 @@ using namespace hierslam::testing;
 
 namespace {
 
-// Runs `f`, expects a hierslam::Error and returns its message.
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected a hierslam::Error";
-  return "";
-}
-
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
-
 // A Replica fixture sequence for a test to break.
 fs::path replica_to_break(const std::string& name, int frames = 3) {
   const fs::path root = scratch_dir(name);

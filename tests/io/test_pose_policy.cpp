@@ -17,18 +17,6 @@ using namespace hierslam::testing;
 
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected a hierslam::Error";
-  return "";
-}
-
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
-
 // A matrix printed as `format` does it ("%.7g": 7 significant digits; "%.3f": 3 decimals).
 std::string rounded_line(const Mat4& m, const char* format) {
   std::string s;

@@ -14,16 +14,10 @@
 #include "test_support.h"
 
 using namespace hierslam;
+using namespace hierslam::testing;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // A cheap config for tests: fewer iterations than the reference, same machinery.
 SlamConfig test_config() {
