@@ -14,6 +14,27 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(HIERSLAM_BUILD_TESTS "Build the GoogleTest suite" ON)
 
+# Sanitizer and fuzzing builds (clang; scripts/run_sanitizers.sh and scripts/fuzz.sh use them).
+# HIERSLAM_SANITIZE: everything (libraries, apps, tests) with AddressSanitizer and
+# UndefinedBehaviorSanitizer; undefined behaviour aborts instead of printing and going on,
+# so a test that hits it fails.
+# HIERSLAM_FUZZ: the same instrumentation plus libFuzzer's coverage, and the harnesses of fuzz/.
+option(HIERSLAM_SANITIZE "Build with -fsanitize=address,undefined (clang)" OFF)
+option(HIERSLAM_FUZZ "Build the libFuzzer harnesses of fuzz/ (clang; implies the sanitizers)" OFF)
+if(HIERSLAM_SANITIZE OR HIERSLAM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HIERSLAM_SANITIZE and HIERSLAM_FUZZ need clang (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  set(_hierslam_sanitizers address,undefined)
+  add_compile_options(-fsanitize=${_hierslam_sanitizers} -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${_hierslam_sanitizers})
+  if(HIERSLAM_FUZZ)
+    # Coverage for libFuzzer in every object; only the harnesses link libFuzzer's main().
+    add_compile_options(-fsanitize=fuzzer-no-link)
+  endif()
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(nlohmann_json 3 REQUIRED)
@@ -42,4 +63,8 @@ add_subdirectory(python/bindings)  # hierslam._core, when pybind11 is found (HIE
 if(HIERSLAM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(HIERSLAM_FUZZ)
+  add_subdirectory(fuzz)
 endif()

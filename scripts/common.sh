@@ -12,6 +12,10 @@ HIERSLAM_PACKAGES=(
   python3 python3-pytest wordnet-base python3-dev pybind11-dev python3-numpy python3-venv python3-pip
   glslang-tools mesa-vulkan-drivers libvulkan-dev
 )
+# What run_sanitizers.sh and fuzz.sh need on top (they add these to the list above): clang, its
+# sanitizer and libFuzzer runtimes (libclang-rt, not pulled in by clang with
+# --no-install-recommends) and LLVM's OpenMP (clang's -fopenmp links libomp, not GCC's libgomp).
+HIERSLAM_SANITIZER_PACKAGES=(clang libclang-rt-14-dev libomp-dev)
 
 install_missing_packages() {
   local missing=()
