@@ -43,7 +43,11 @@ class Writer {
 
 class Reader {
  public:
-  Reader(std::ifstream& in, std::string path) : in_(in), path_(std::move(path)) {}
+  Reader(std::ifstream& in, std::string path) : in_(in), path_(std::move(path)) {
+    in_.seekg(0, std::ios::end);
+    file_size_ = static_cast<uint64_t>(in_.tellg());
+    in_.seekg(0);
+  }
   template <typename T>
   T pod() {
     T v;
@@ -54,6 +58,7 @@ class Reader {
   std::vector<T> vec(uint64_t max_count = uint64_t(1) << 36) {
     const uint64_t n = pod<uint64_t>();
     if (n > max_count) fail("a block claims " + std::to_string(n) + " entries");
+    require(n, sizeof(T), "a block");
     std::vector<T> v(n);
     read(v.data(), n * sizeof(T));
     return v;
@@ -67,6 +72,14 @@ class Reader {
     read(m.data(), sizeof(double) * 16);
     return m;
   }
+  /// Fails unless `count` items of at least `bytes_each` bytes fit in the rest of the file, so
+  /// that a damaged count cannot make the reader allocate more than the file could fill.
+  void require(uint64_t count, uint64_t bytes_each, const std::string& what) {
+    const uint64_t left = file_size_ - static_cast<uint64_t>(in_.tellg());
+    if (count > left / bytes_each)
+      fail(what + " claims " + std::to_string(count) + " entries, more than the " +
+           std::to_string(left) + " bytes left in the file hold");
+  }
   [[noreturn]] void fail(const std::string& what) const {
     throw Error(path_ + ": corrupt checkpoint (" + what + ")");
   }
@@ -78,6 +91,7 @@ class Reader {
   }
   std::ifstream& in_;
   std::string path_;
+  uint64_t file_size_ = 0;
 };
 
 }  // namespace
@@ -154,6 +168,7 @@ void SlamSystem::load_checkpoint(const std::string& path) {
   const double last_loss = r.pod<double>();
   const uint64_t frames = r.pod<uint64_t>();
   if (frames > (uint64_t(1) << 32)) r.fail("frame count");
+  r.require(frames, sizeof(double) * 16, "the trajectory");
   std::vector<Mat4> trajectory(frames);
   for (auto& m : trajectory) m = r.mat();
   const int32_t D = r.pod<int32_t>();
@@ -168,6 +183,9 @@ void SlamSystem::load_checkpoint(const std::string& path) {
     r.fail("map buffers of different lengths");
   const uint64_t kf_count = r.pod<uint64_t>();
   if (kf_count > (uint64_t(1) << 24)) r.fail("keyframe count");
+  // A keyframe holds at least its index, pose, intrinsics and three block lengths.
+  r.require(kf_count, sizeof(int32_t) + sizeof(double) * 16 + sizeof(Intrinsics) + 3 * sizeof(uint64_t),
+            "the keyframe list");
   std::vector<slam::Keyframe> keyframes(kf_count);
   for (auto& k : keyframes) {
     k.index = r.pod<int32_t>();
