@@ -2,7 +2,9 @@
 
 #include <hierslam/error.h>
 
+#include <cmath>
 #include <fstream>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 
@@ -27,6 +29,16 @@ double number_field(const nlohmann::json& object, const char* key, const std::st
   return object[key].get<double>();
 }
 
+// An image size: a whole number from 1 to INT_MAX, checked before it is converted to int (a
+// conversion of a double outside int's range is undefined behaviour).
+int size_field(const nlohmann::json& object, const char* key, const std::string& path) {
+  const double v = number_field(object, key, path);
+  if (!(v >= 1 && v <= std::numeric_limits<int>::max()) || v != std::floor(v))
+    throw Error(path + ": \"" + key + "\" must be a positive whole number of pixels, not " +
+                object[key].dump());
+  return static_cast<int>(v);
+}
+
 Intrinsics checked(const Intrinsics& k, const std::string& path) {
   if (!k.valid())
     throw Error(path + ": invalid intrinsics (focal lengths and image size must be positive)");
@@ -42,8 +54,8 @@ CamParams read_cam_params_json(const std::string& path) {
   const nlohmann::json& cam = j["camera"];
   CamParams params;
   Intrinsics& k = params.intrinsics;
-  k.width = static_cast<int>(number_field(cam, "w", path));
-  k.height = static_cast<int>(number_field(cam, "h", path));
+  k.width = size_field(cam, "w", path);
+  k.height = size_field(cam, "h", path);
   k.fx = number_field(cam, "fx", path);
   k.fy = number_field(cam, "fy", path);
   k.cx = number_field(cam, "cx", path);
@@ -60,8 +72,8 @@ Intrinsics read_open3d_intrinsics_json(const std::string& path) {
   const nlohmann::json j = read_json(path);
   if (!j.is_object()) throw Error(path + ": expected an Open3D camera intrinsic object");
   Intrinsics k;
-  k.width = static_cast<int>(number_field(j, "width", path));
-  k.height = static_cast<int>(number_field(j, "height", path));
+  k.width = size_field(j, "width", path);
+  k.height = size_field(j, "height", path);
   if (!j.contains("intrinsic_matrix") || !j["intrinsic_matrix"].is_array() ||
       j["intrinsic_matrix"].size() != 9)
     throw Error(path + ": needs \"intrinsic_matrix\", 9 numbers (a column-major 3x3)");

@@ -8,6 +8,7 @@ hierslam_add_test(test_io io
   test_bad_input.cpp
   test_trajectory_files.cpp
   test_map_ply.cpp
+  test_intrinsics_files.cpp
   test_shared_samples.cpp)
 # The fixtures are written with OpenCV.
 target_link_libraries(test_io PRIVATE ${OpenCV_LIBS})
