@@ -79,18 +79,22 @@ ClassTree ClassTree::build(std::vector<TreeNode> nodes, std::vector<TreeClass> c
     }
   }
 
-  // Levels: top nodes at 0, every other node one below its parent.
-  int num_levels = 0;
+  // Levels: top nodes at 0, every other node one below its parent. A parent's level is not
+  // checked yet when its child is, so it may be anything (INT_MAX: hence the long long).
   for (int i = 0; i < N; ++i) {
     const TreeNode& n = nodes[i];
     if (parent_pos[i] < 0 && n.level != 0)
       fail(describe(n) + ": a top node (parent null) must be at level 0, not " + std::to_string(n.level));
-    if (parent_pos[i] >= 0 && n.level != nodes[parent_pos[i]].level + 1)
+    if (parent_pos[i] < 0) continue;
+    const long long expected = static_cast<long long>(nodes[parent_pos[i]].level) + 1;
+    if (n.level != expected)
       fail(describe(n) + ": level " + std::to_string(n.level) + " but its parent " +
            describe(nodes[parent_pos[i]]) + " is at level " + std::to_string(nodes[parent_pos[i]].level) +
-           " (expected " + std::to_string(nodes[parent_pos[i]].level + 1) + ")");
-    num_levels = std::max(num_levels, n.level + 1);
+           " (expected " + std::to_string(expected) + ")");
   }
+  // Every level is now a depth below a top node, so smaller than N.
+  int num_levels = 0;
+  for (const TreeNode& n : nodes) num_levels = std::max(num_levels, n.level + 1);
 
   // Children in index order (CSR over positions; entry N holds the top nodes), indices 0..k-1.
   std::vector<std::vector<int>> kids(N + 1);

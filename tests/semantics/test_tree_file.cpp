@@ -84,6 +84,28 @@ TEST_F(TreeFile, RejectsUnreadableInput) {
   expect_rejected("leafstring", [](json& j) { j["classes"][1]["leaf"] = "2"; }, {"class 1", "`leaf`"});
 }
 
+// Levels next to INT_MAX overflowed `level + 1` (signed overflow, undefined behaviour that
+// UBSan reports) when a node was checked against a parent not yet checked itself. Inputs made
+// by hand after reading the code; fuzz_class_tree reports the overflow on both.
+TEST_F(TreeFile, RejectsLevelsNearTheIntegerLimit) {
+  // b's parent a claims level 2147483647: the level b must have is one more.
+  expect_rejected_text("level_max_parent",
+                       R"({"format":"hierslam-tree","version":1,"levels":[1,1],"nodes":[)"
+                       R"({"id":1,"name":"b","level":1,"parent":2,"index":0},)"
+                       R"({"id":2,"name":"a","level":2147483647,"parent":0,"index":0},)"
+                       R"({"id":0,"name":"r","level":0,"parent":null,"index":0}],)"
+                       R"("classes":[{"id":0,"name":"v","leaf":1}]})",
+                       {"node 1 'b'", "is at level 2147483647 (expected 2147483648)"});
+  // b at 2147483647 below a at 2147483646 passes its own check; a, below the top node, fails.
+  expect_rejected_text("level_max_child",
+                       R"({"format":"hierslam-tree","version":1,"levels":[1,1],"nodes":[)"
+                       R"({"id":1,"name":"b","level":2147483647,"parent":2,"index":0},)"
+                       R"({"id":2,"name":"a","level":2147483646,"parent":0,"index":0},)"
+                       R"({"id":0,"name":"r","level":0,"parent":null,"index":0}],)"
+                       R"("classes":[{"id":0,"name":"v","leaf":1}]})",
+                       {"node 2 'a'", "level 2147483646", "(expected 1)"});
+}
+
 TEST_F(TreeFile, RejectsBadNodes) {
   expect_rejected("dupnode", [](json& j) { j["nodes"][4]["id"] = 3; }, {"node 3", "listed twice"});
   expect_rejected("noparent", [](json& j) { j["nodes"][4]["parent"] = 9; },
