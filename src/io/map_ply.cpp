@@ -122,12 +122,13 @@ GaussianMap load_map_ply(const std::string& path) {
   in.seekg(0, std::ios::end);
   const auto available = static_cast<unsigned long long>(in.tellg() - data_start);
   in.seekg(data_start);
-  const unsigned long long needed =
-      static_cast<unsigned long long>(vertices) * static_cast<unsigned long long>(columns) * sizeof(float);
-  if (available < needed)
-    throw Error(path + ": truncated: the header announces " + std::to_string(vertices) + " vertices (" +
-                std::to_string(needed) + " bytes of data), the file holds " + std::to_string(available) +
+  // Divide rather than multiply: vertices x record could wrap around 64 bits.
+  const unsigned long long record = static_cast<unsigned long long>(columns) * sizeof(float);
+  if (vertices > available / record)
+    throw Error(path + ": truncated: the header announces " + std::to_string(vertices) + " vertices of " +
+                std::to_string(record) + " bytes, the file holds " + std::to_string(available) +
                 " bytes after the header");
+  const unsigned long long needed = vertices * record;
   std::vector<float> data(vertices * static_cast<size_t>(columns));
   in.read(reinterpret_cast<char*>(data.data()), static_cast<std::streamsize>(needed));
   if (!in) throw Error(path + ": read error in the vertex data");

@@ -126,3 +126,28 @@ TEST(MapPly, Errors) {
   write_text(path, "ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\n");
   EXPECT_NE(message().find("end_header"), std::string::npos) << message();
 }
+
+// A vertex count whose data size wraps around 64 bits (2^61 vertices of 14 floats: 7 x 2^64
+// bytes, 0 once wrapped) passed the size check, and the reader then asked std::vector for
+// 2^61 x 14 floats: std::length_error instead of an Error. Input made by hand after reading
+// the code; fuzz_map_ply crashes on it without the fix.
+TEST(MapPly, VertexCountWhoseSizeWrapsIsTruncated) {
+  const fs::path dir = scratch_dir("ply-wrap");
+  const std::string path = (dir / "map.ply").string();
+  write_text(path,
+             "ply\nformat binary_little_endian 1.0\nelement vertex 2305843009213693952\n"
+             "property float x\nproperty float y\nproperty float z\n"
+             "property float f_dc_0\nproperty float f_dc_1\nproperty float f_dc_2\n"
+             "property float opacity\n"
+             "property float scale_0\nproperty float scale_1\nproperty float scale_2\n"
+             "property float rot_0\nproperty float rot_1\nproperty float rot_2\nproperty float rot_3\n"
+             "end_header\n");
+  try {
+    load_map_ply(path);
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated: the header announces 2305843009213693952 vertices"),
+              std::string::npos)
+        << e.what();
+  }
+}
