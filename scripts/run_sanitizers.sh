@@ -5,10 +5,11 @@
 # report fails its test. Usage: scripts/run_sanitizers.sh [extra ctest arguments]
 #
 # Left out, and why:
-#  - The Vulkan backend and its tests (HIERSLAM_WITH_VULKAN=OFF): on a machine without a GPU
-#    they run on lavapipe, whose LLVM JIT is many times slower under ASan and whose driver
-#    allocations LeakSanitizer reports as leaks at exit (not ours to fix). The backend's host
-#    code is still exercised by the normal suite.
+#  - The Vulkan backend and its tests (HIERSLAM_WITH_VULKAN=OFF; not tried under ASan): on a
+#    machine without a GPU they run on lavapipe, a large driver that is not instrumented,
+#    whose allocations LeakSanitizer would report as leaks at exit (not ours to fix) and whose
+#    software rendering is already 50 to 90 times slower than the CPU backend. The normal suite
+#    (run_tests.sh) still runs them.
 #  - The Python tests (python.*): the bindings (HIERSLAM_BUILD_PYTHON=OFF) because an
 #    ASan-built extension only loads into an interpreter started with the ASan runtime
 #    preloaded (LD_PRELOAD), and CPython's own allocations would then show up as leaks; the
