@@ -17,6 +17,7 @@
 #include <hierslam/error.h>
 #include <hierslam/slam.h>
 
+#include "slam/checkpoint_checksum.h"
 #include "slam/system_state.h"
 
 namespace hierslam {
@@ -24,19 +25,7 @@ namespace {
 
 constexpr char kMagic[8] = {'H', 'S', 'C', 'K', 'P', 'T', '0', '3'};
 
-// FNV-1a, 64 bits: no table, fast enough for a checkpoint (~1 GB/s), and any flipped byte
-// changes it.
-class Checksum {
- public:
-  void add(const void* p, size_t n) {
-    const auto* b = static_cast<const unsigned char*>(p);
-    for (size_t i = 0; i < n; ++i) h_ = (h_ ^ b[i]) * 0x100000001b3ull;
-  }
-  uint64_t value() const { return h_; }
-
- private:
-  uint64_t h_ = 0xcbf29ce484222325ull;
-};
+using slam::Checksum;
 
 class Writer {
  public:
@@ -75,7 +64,7 @@ void verify_checkpoint_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw Error(path + ": cannot open checkpoint");
   const std::streamoff size = in.tellg();
-  constexpr std::streamoff kTrailer = sizeof(uint64_t) + sizeof kMagic;
+  constexpr std::streamoff kTrailer = slam::kCheckpointTrailerBytes;
   char magic[8] = {};
   in.seekg(0);
   in.read(magic, sizeof magic);
@@ -106,7 +95,11 @@ void verify_checkpoint_file(const std::string& path) {
 
 class Reader {
  public:
-  Reader(std::ifstream& in, std::string path) : in_(in), path_(std::move(path)) {}
+  Reader(std::ifstream& in, std::string path) : in_(in), path_(std::move(path)) {
+    in_.seekg(0, std::ios::end);
+    file_size_ = static_cast<uint64_t>(in_.tellg());
+    in_.seekg(0);
+  }
   template <typename T>
   T pod() {
     T v;
@@ -117,6 +110,7 @@ class Reader {
   std::vector<T> vec(uint64_t max_count = uint64_t(1) << 36) {
     const uint64_t n = pod<uint64_t>();
     if (n > max_count) fail("a block claims " + std::to_string(n) + " entries");
+    require(n, sizeof(T), "a block");
     std::vector<T> v(n);
     read(v.data(), n * sizeof(T));
     return v;
@@ -130,6 +124,14 @@ class Reader {
     read(m.data(), sizeof(double) * 16);
     return m;
   }
+  /// Fails unless `count` items of at least `bytes_each` bytes fit in the rest of the file, so
+  /// that a damaged count cannot make the reader allocate more than the file could fill.
+  void require(uint64_t count, uint64_t bytes_each, const std::string& what) {
+    const uint64_t left = file_size_ - static_cast<uint64_t>(in_.tellg());
+    if (count > left / bytes_each)
+      fail(what + " claims " + std::to_string(count) + " entries, more than the " +
+           std::to_string(left) + " bytes left in the file hold");
+  }
   [[noreturn]] void fail(const std::string& what) const {
     throw Error(path_ + ": corrupt checkpoint (" + what + ")");
   }
@@ -141,6 +143,7 @@ class Reader {
   }
   std::ifstream& in_;
   std::string path_;
+  uint64_t file_size_ = 0;
 };
 
 }  // namespace
@@ -218,6 +221,7 @@ void SlamSystem::load_checkpoint(const std::string& path) {
   const double last_loss = r.pod<double>();
   const uint64_t frames = r.pod<uint64_t>();
   if (frames > (uint64_t(1) << 32)) r.fail("frame count");
+  r.require(frames, sizeof(double) * 16, "the trajectory");
   std::vector<Mat4> trajectory(frames);
   for (auto& m : trajectory) m = r.mat();
   const int32_t D = r.pod<int32_t>();
@@ -232,6 +236,9 @@ void SlamSystem::load_checkpoint(const std::string& path) {
     r.fail("map buffers of different lengths");
   const uint64_t kf_count = r.pod<uint64_t>();
   if (kf_count > (uint64_t(1) << 24)) r.fail("keyframe count");
+  // A keyframe holds at least its index, pose, intrinsics and three block lengths.
+  r.require(kf_count, sizeof(int32_t) + sizeof(double) * 16 + sizeof(Intrinsics) + 3 * sizeof(uint64_t),
+            "the keyframe list");
   std::vector<slam::Keyframe> keyframes(kf_count);
   for (auto& k : keyframes) {
     k.index = r.pod<int32_t>();

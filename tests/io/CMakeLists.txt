@@ -9,6 +9,7 @@ hierslam_add_test(test_io io
   test_pose_policy.cpp
   test_trajectory_files.cpp
   test_map_ply.cpp
+  test_intrinsics_files.cpp
   test_shared_samples.cpp)
 # The fixtures are written with OpenCV.
 target_link_libraries(test_io PRIVATE ${OpenCV_LIBS} hierslam_raster)  # the pose tests render with a reader's pose
