@@ -1,7 +1,9 @@
 #pragma once
 // A whole SLAM run over a dataset, with its outputs (FORMATS.md "Outputs of hierslam_run"):
 // traj_est.txt / traj_gt.txt, metrics.json, map.ply, renders/, trajectory.png, config.json,
-// and checkpoints/ every config.checkpoint_every frames, from which resume continues.
+// and checkpoints/ every config.checkpoint_every frames, from which resume continues. While it
+// runs, keyframes beyond mapping.keyframe_memory_mb are spilled to keyframes.bin (removed when
+// run_slam returns).
 #include <functional>
 #include <map>
 #include <string>

@@ -30,6 +30,10 @@ struct MappingConfig {
   int window = 24;           ///< keyframes optimised together, current frame included
   int overlap_pixels = 1600; ///< pixels sampled to test a keyframe's overlap with the frame
   int overlap_border = 20;   ///< px kept clear of the keyframe's border in that test
+  /// Keyframe pixels (colour, depth, labels) kept in memory at most, MiB; beyond it the oldest
+  /// keyframes' pixels go to a spill file and are read back when a mapping window picks them
+  /// (poses stay in memory). 0: no budget, every keyframe stays in memory. Fractions allowed.
+  double keyframe_memory_mb = 512;
   // Learning rates of the per-parameter Adam groups (re-created at every mapping step).
   double lr_means = 1e-4;
   double lr_colors = 2.5e-3;
@@ -135,8 +139,16 @@ class SlamSystem {
   Rasterizer& rasterizer();
   size_t frames_processed() const;
   size_t keyframe_count() const;
-  /// Bytes held for keyframes (their images are kept compact: 8-bit colour, 16-bit depth).
+  /// Keyframe pixel bytes held in memory (8-bit colour, float depth, int32 labels with
+  /// semantics): at most mapping.keyframe_memory_mb MiB.
   size_t keyframe_bytes() const;
+  /// Keyframe pixel bytes spilled to the spill file (0 while within the budget).
+  size_t keyframe_spilled_bytes() const;
+  /// Where keyframes beyond mapping.keyframe_memory_mb are spilled (run_slam: the run folder's
+  /// keyframes.bin). Without one, an anonymous temporary file in the system's temporary folder
+  /// (TMPDIR). The file is created on the first spill and removed with the system; call this
+  /// before the first keyframe is spilled (throws after).
+  void set_keyframe_spill_file(const std::string& path);
 
   /// Everything needed to continue bit for bit: map, keyframes, poses, counters.
   void save_checkpoint(const std::string& path) const;

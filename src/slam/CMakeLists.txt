@@ -12,6 +12,7 @@ hierslam_add_layer(slam
   tracking/se3_manifold.cpp
   tracking/frame_pyramid.cpp
   mapping/keyframes.cpp
+  mapping/keyframe_store.cpp
   mapping/densify.cpp
   mapping/optimize_map.cpp
   mapping/host_map_optimizer.cpp

@@ -106,7 +106,9 @@ void SlamSystem::save_checkpoint(const std::string& path) const {
     w.floats(s.map.opacity_logits(), n);
     w.floats(s.map.semantics(), size_t(D) * n);
     w.pod(uint64_t(s.keyframes.size()));
-    for (const auto& k : s.keyframes) {
+    for (size_t i = 0; i < s.keyframes.size(); ++i) {  // spilled ones read back, one at a time
+      const std::shared_ptr<const slam::Keyframe> held = s.keyframes.get(i);
+      const slam::Keyframe& k = *held;
       w.pod(int32_t(k.index));
       w.mat(k.world_to_camera);
       w.pod(k.intrinsics);
@@ -168,8 +170,11 @@ void SlamSystem::load_checkpoint(const std::string& path) {
     r.fail("map buffers of different lengths");
   const uint64_t kf_count = r.pod<uint64_t>();
   if (kf_count > (uint64_t(1) << 24)) r.fail("keyframe count");
-  std::vector<slam::Keyframe> keyframes(kf_count);
-  for (auto& k : keyframes) {
+  // Into a store of their own (spilling past the budget as they come), which replaces the
+  // current keyframes only once the whole file has been read.
+  slam::KeyframeStore keyframes = s.keyframes.staging();
+  for (uint64_t i = 0; i < kf_count; ++i) {
+    slam::Keyframe k;
     k.index = r.pod<int32_t>();
     k.world_to_camera = r.mat();
     k.intrinsics = r.pod<Intrinsics>();
@@ -179,6 +184,7 @@ void SlamSystem::load_checkpoint(const std::string& path) {
     const size_t px = size_t(k.intrinsics.width) * k.intrinsics.height;
     if (k.color.size() != 3 * px || k.depth.size() != px || (!k.labels.empty() && k.labels.size() != px))
       r.fail("keyframe image sizes");
+    keyframes.add(std::move(k));
   }
   const bool has_semantics = r.pod<uint8_t>() != 0;
   if (has_semantics != bool(s.semantics))
@@ -209,7 +215,7 @@ void SlamSystem::load_checkpoint(const std::string& path) {
   std::copy(colors.begin(), colors.end(), s.map.colors());
   std::copy(opacity.begin(), opacity.end(), s.map.opacity_logits());
   std::copy(semantics.begin(), semantics.end(), s.map.semantics());
-  s.keyframes = std::move(keyframes);
+  s.keyframes.take_over(std::move(keyframes));
   s.last_frame.reset();  // map_step() needs a newly tracked frame after a restore
   s.last_frame_is_keyframe = false;
   if (has_semantics) {

@@ -120,6 +120,7 @@ std::map<std::string, Section> schema(SlamConfig& c, Reader& r) {
       {"window", r.integer(m.window, 2, 10000)},
       {"overlap_pixels", r.integer(m.overlap_pixels, 1, 10000000)},
       {"overlap_border", r.integer(m.overlap_border, 0, 10000)},
+      {"keyframe_memory_mb", r.number(m.keyframe_memory_mb, 0, 1e9)},  // 0: no budget
       {"lr_means", r.number(m.lr_means, 0, 10)},
       {"lr_colors", r.number(m.lr_colors, 0, 10)},
       {"lr_opacity", r.number(m.lr_opacity, 0, 10)},

@@ -103,6 +103,9 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
   std::unique_ptr<Rasterizer> rasterizer = make_rasterizer(options.backend, &backend_note);
   if (!backend_note.empty()) say(backend_note);
   SlamSystem slam(config, dataset.intrinsics(), std::move(rasterizer), N);
+  // Keyframes beyond mapping.keyframe_memory_mb: scratch in the run folder, removed at the end
+  // (the checkpoints hold every keyframe).
+  slam.set_keyframe_spill_file((out / "keyframes.bin").string());
   const bool semantic = options.semantic_mode != "none";
   // The tree of --tree: its levels are where both modes are scored per level (flat mode maps
   // its predicted classes up the tree; hier mode decodes each level's nodes).
@@ -273,7 +276,8 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
   save_map_ply((out / "map.ply").string(), map);
   m["ply_bytes"] = double(fs::file_size(out / "map.ply"));
   m["keyframes"] = double(slam.keyframe_count());
-  m["keyframe_bytes"] = double(slam.keyframe_bytes());
+  m["keyframe_bytes"] = double(slam.keyframe_bytes());  // in memory, within the budget
+  m["keyframe_spilled_bytes"] = double(slam.keyframe_spilled_bytes());
   m["tracking_ms_per_iter"] =
       totals.tracking_iterations ? 1000 * totals.tracking_seconds / totals.tracking_iterations : 0;
   m["tracking_renders_per_frame"] =

@@ -31,6 +31,7 @@ SlamSystem::SlamSystem(const SlamConfig& config, const Intrinsics& intrinsics,
   impl_->optimizer = make_pose_optimizer(config.tracking.optimizer);
   impl_->num_frames = num_frames;
   impl_->map = GaussianMap(semantic_dims);
+  impl_->keyframes.set_budget_bytes(slam::keyframe_budget_bytes(config.mapping));
 }
 
 SlamSystem::~SlamSystem() = default;
@@ -54,11 +55,9 @@ const SlamConfig& SlamSystem::config() const { return impl_->config; }
 Rasterizer& SlamSystem::rasterizer() { return *impl_->rasterizer; }
 size_t SlamSystem::frames_processed() const { return impl_->trajectory.size(); }
 size_t SlamSystem::keyframe_count() const { return impl_->keyframes.size(); }
-size_t SlamSystem::keyframe_bytes() const {
-  size_t b = 0;
-  for (const Keyframe& k : impl_->keyframes) b += k.bytes();
-  return b;
-}
+size_t SlamSystem::keyframe_bytes() const { return impl_->keyframes.memory_bytes(); }
+size_t SlamSystem::keyframe_spilled_bytes() const { return impl_->keyframes.spilled_bytes(); }
+void SlamSystem::set_keyframe_spill_file(const std::string& path) { impl_->keyframes.set_spill_path(path); }
 
 bool SlamSystem::mapping_due(int t) const { return t == 0 || (t + 1) % impl_->config.mapping.map_every == 0; }
 
@@ -133,7 +132,7 @@ FrameReport SlamSystem::track(const Frame& frame) {
   s.last_frame_is_keyframe =
       has_depth && (t == 0 || (t + 1) % cfg.mapping.keyframe_every == 0 || second_to_last);
   if (s.last_frame_is_keyframe) {
-    s.keyframes.push_back(Keyframe::from_frame(frame, pose, s.semantics != nullptr));
+    s.keyframes.add(Keyframe::from_frame(frame, pose, s.semantics != nullptr));
     report.keyframe = true;
   }
   s.last_frame = frame;
@@ -169,8 +168,7 @@ void SlamSystem::map_into(FrameReport& report) {
   std::vector<slam::WindowView> window;
   std::vector<size_t> candidates;
   if (earlier > 0) {
-    std::vector<Keyframe> older(s.keyframes.begin(), s.keyframes.begin() + long(earlier) - 1);
-    candidates = slam::overlapping_keyframes(older, frame, pose, mc.overlap_pixels,
+    candidates = slam::overlapping_keyframes(s.keyframes.poses(earlier - 1), frame, pose, mc.overlap_pixels,
                                              mc.overlap_border, cfg.seed);
     Random choose(cfg.seed, uint64_t(t), Random::kWindowChoice);
     for (size_t i = 0; i + 1 < candidates.size(); ++i)  // Fisher-Yates: a random subset
@@ -179,7 +177,9 @@ void SlamSystem::map_into(FrameReport& report) {
     candidates.push_back(earlier - 1);
   }
   for (size_t k : candidates) {
-    const Keyframe& kf = s.keyframes[k];
+    // Spilled keyframes are read back here, for this step only.
+    const std::shared_ptr<const Keyframe> held = s.keyframes.get(k);
+    const Keyframe& kf = *held;
     window.push_back({kf.color_image(), kf.depth_image(), Camera{kf.intrinsics, kf.world_to_camera},
                       kf.label_image()});
   }

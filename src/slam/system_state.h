@@ -6,7 +6,7 @@
 
 #include <hierslam/slam.h>
 
-#include "slam/mapping/keyframes.h"
+#include "slam/mapping/keyframe_store.h"
 
 namespace hierslam {
 
@@ -18,7 +18,7 @@ struct SlamSystem::Impl {
   size_t num_frames = 0;
   GaussianMap map;
   std::vector<Mat4> trajectory;           // world-to-camera per frame
-  std::vector<slam::Keyframe> keyframes;
+  slam::KeyframeStore keyframes;          // within mapping.keyframe_memory_mb, the rest spilled
   double scene_radius = 0;                // max depth of frame 0 / 3
   double last_loss_per_pixel = 0;         // for the loss-jump test
   std::unique_ptr<SemanticTrainer> semantics;  // null without semantics

@@ -1,4 +1,5 @@
-hierslam_add_test(test_slam slam test_map_init.cpp test_tracking.cpp test_run.cpp test_real_sequences.cpp)
+hierslam_add_test(test_slam slam test_map_init.cpp test_tracking.cpp test_run.cpp test_real_sequences.cpp
+  test_keyframe_store.cpp)
 target_link_libraries(test_slam PRIVATE hierslam_synth)
 hierslam_add_test(test_slam_ceres slam test_tracker_ceres.cpp)
 target_link_libraries(test_slam_ceres PRIVATE hierslam_synth Ceres::ceres)  # the manifold header includes Ceres

@@ -70,27 +70,37 @@ TEST(SlamRun, ShortSequenceEndToEndWithResume) {
   const GaussianMap loaded = load_map_ply((fs::path(full.out_dir) / "map.ply").string());
   EXPECT_EQ(double(loaded.size()), m.values.at("num_gaussians"));
 
-  // Stop after 6 frames (a checkpoint was written at 4 and at the stop), then resume.
+  EXPECT_EQ(m.values.at("keyframe_spilled_bytes"), 0.0) << "the default budget holds these keyframes";
+
+  // Stop after 6 frames (a checkpoint was written at 4 and at the stop), then resume, with a
+  // keyframe budget of about two keyframes (176 x 132 x 7 bytes each), so that keyframes are
+  // spilled and the checkpoints hold spilled ones: the same result as the run in memory.
+  SlamConfig spilling = config;
+  spilling.mapping.keyframe_memory_mb = 0.35;
   RunOptions part;
   part.out_dir = hierslam::testing::scratch_dir("slam-run-resumed").string();
   size_t seen = 0;
   part.on_frame = [&](const FrameReport&, size_t done, size_t) { seen = done; };
   part.should_stop = [&] { return seen >= 6; };
-  const RunMetrics stopped = run_slam(*dataset, config, part);
+  const RunMetrics stopped = run_slam(*dataset, spilling, part);
   ASSERT_TRUE(stopped.stopped);
   EXPECT_EQ(stopped.frames_done, 6u);
   RunOptions resume;
   resume.out_dir = part.out_dir;
   resume.resume = true;
-  const RunMetrics resumed = run_slam(*dataset, config, resume);
+  const RunMetrics resumed = run_slam(*dataset, spilling, resume);
   ASSERT_FALSE(resumed.stopped);
+  EXPECT_GT(resumed.values.at("keyframe_spilled_bytes"), 0.0);
+  EXPECT_LE(resumed.values.at("keyframe_bytes"), 0.35 * 1024 * 1024);
+  EXPECT_NE(read_file(fs::path(part.out_dir) / "metrics.json").find("keyframe_spilled_bytes"), std::string::npos);
+  EXPECT_FALSE(fs::exists(fs::path(part.out_dir) / "keyframes.bin")) << "the spill file is scratch";
   EXPECT_EQ(read_file(fs::path(full.out_dir) / "traj_est.txt"),
             read_file(fs::path(part.out_dir) / "traj_est.txt"))
       << "a resumed run must give the same trajectory, bit for bit";
   EXPECT_EQ(read_file(fs::path(full.out_dir) / "map.ply"), read_file(fs::path(part.out_dir) / "map.ply"));
 
   // A checkpoint of another config is refused.
-  SlamConfig other = config;
+  SlamConfig other = spilling;
   other.mapping.iterations = 16;
   EXPECT_THROW(run_slam(*dataset, other, resume), Error);
 }

@@ -39,7 +39,7 @@ ImageF Keyframe::depth_image() const {
   return im;
 }
 
-std::vector<size_t> overlapping_keyframes(const std::vector<Keyframe>& keyframes,
+std::vector<size_t> overlapping_keyframes(const std::vector<KeyframePose>& keyframes,
                                           const Frame& frame, const Mat4& world_to_camera,
                                           int samples, int border, uint64_t seed) {
   // Sample valid pixels (with replacement, as the reference).
@@ -60,7 +60,7 @@ std::vector<size_t> overlapping_keyframes(const std::vector<Keyframe>& keyframes
   }
   std::vector<std::pair<double, size_t>> overlap;
   for (size_t k = 0; k < keyframes.size(); ++k) {
-    const Keyframe& kf = keyframes[k];
+    const KeyframePose& kf = keyframes[k];
     const Eigen::Matrix3d R = kf.world_to_camera.topLeftCorner<3, 3>();
     const Eigen::Vector3d t = kf.world_to_camera.topRightCorner<3, 1>();
     const Intrinsics& KK = kf.intrinsics;

@@ -8,6 +8,14 @@
 
 namespace hierslam::slam {
 
+/// What of a keyframe the overlap test needs; kept in memory for every keyframe, also when its
+/// pixels are spilled (keyframe_store.h).
+struct KeyframePose {
+  int index = 0;
+  Mat4 world_to_camera = Mat4::Identity();
+  Intrinsics intrinsics;
+};
+
 struct Keyframe {
   int index = 0;
   Mat4 world_to_camera = Mat4::Identity();
@@ -21,6 +29,8 @@ struct Keyframe {
   ImageF color_image() const;
   ImageF depth_image() const;
   ImageI32 label_image() const;
+  KeyframePose pose() const { return {index, world_to_camera, intrinsics}; }
+  /// The pixel bytes (colour, depth, labels): what the keyframe memory budget counts.
   size_t bytes() const {
     return color.size() + depth.size() * sizeof(float) + labels.size() * sizeof(int32_t);
   }
@@ -30,7 +40,7 @@ struct Keyframe {
 /// back-projected (with its estimated pose) and projected into each keyframe; a keyframe
 /// overlaps when any lands inside it, `border` px clear of its edges. Returns indices into
 /// `keyframes`, most overlapping first.
-std::vector<size_t> overlapping_keyframes(const std::vector<Keyframe>& keyframes,
+std::vector<size_t> overlapping_keyframes(const std::vector<KeyframePose>& keyframes,
                                           const Frame& frame, const Mat4& world_to_camera,
                                           int samples, int border, uint64_t seed);
 
