@@ -18,6 +18,7 @@
 
 #include "bench/loops_bench.h"
 #include "bench/semantics_bench.h"
+#include "bench/soak_bench.h"
 #include "common/cli.h"
 #include "common/util.h"
 
@@ -45,11 +46,13 @@ Mat4 pose_from_tum(const std::string& text, const cli::Parser& args) {
 int main(int argc, char** argv) {
   if (argc > 1 && std::string(argv[1]) == "semantics") return bench::run_semantics_bench(argc, argv);
   if (argc > 1 && std::string(argv[1]) == "loops") return bench::run_loops_bench(argc, argv);
+  if (argc > 1 && std::string(argv[1]) == "soak") return bench::run_soak_bench(argc, argv);
   cli::Parser args("hierslam_bench", "Benchmarks of the engine.");
-  args.command({"raster", "semantics", "loops"},
+  args.command({"raster", "semantics", "loops", "soak"},
                "raster: time the rasterizer's forward and backward passes; semantics: the cost "
                "of the semantic modes (hierslam_bench semantics --help); loops: a mapping and a "
-               "tracking iteration per backend and loop (hierslam_bench loops --help)");
+               "tracking iteration per backend and loop (hierslam_bench loops --help); soak: peak memory "
+               "over a long sequence with a keyframe budget (hierslam_bench soak --help)");
   args.option("--width", "W", "image width", "1200");
   args.option("--height", "H", "image height", "680");
   args.flag("--synthetic", "first-frame map of a generated room (the default)");

@@ -27,4 +27,16 @@ void save_trajectory_plot(const std::string& path, const std::vector<Eigen::Vect
                           const std::vector<Eigen::Vector3d>& ground_truth,
                           const std::string& title = "");
 
+/// One line of save_line_plot: y against x (same lengths), named in the legend.
+struct PlotSeries {
+  std::string name;
+  std::vector<double> x, y;
+};
+/// The series as lines on shared axes from 0 to their maxima (round ticks, labelled), each in
+/// its own colour, with a legend; written as PNG. Throws, naming the file, on series of unequal
+/// lengths, values that are not finite, or no points at all.
+void save_line_plot(const std::string& path, const std::vector<PlotSeries>& series,
+                    const std::string& title = "", const std::string& x_label = "",
+                    const std::string& y_label = "");
+
 }  // namespace hierslam

@@ -1,6 +1,7 @@
 hierslam_add_layer(io
   class_list.cpp
   image_writing.cpp
+  line_plot.cpp
   text_files.cpp
   image_files.cpp
   pose_files.cpp
