@@ -143,41 +143,45 @@ TEST(RunInterrupt, InsideTheFirstMappingStepLeavesAnEmptyCheckpointThatResumes) 
   expect_resume_matches_full_run(out);
 }
 
+// Frame 5 is a keyframe ((5 + 1) % 3 == 0) and maps ((5 + 1) % 2 == 0); the keyframe budget
+// holds about one keyframe, so adding frame 5's spills older ones to the spill file first.
 TEST(RunInterrupt, InsideAMappingStepProcessUndoesTheFrame) {
-  const SlamConfig config = small_config();
+  SlamConfig config = small_config();
+  config.mapping.keyframe_memory_mb = 0.05;  // 80x60 keyframes are 33.6 kB
   const auto dataset = open_room();
-  // Count the rasterizer calls of frame 3's tracking and of its mapping step (due: (3+1) % 2 == 0).
+  // Count the rasterizer calls of frame 5's tracking and of its mapping step.
   long a_calls = 0;
   SlamSystem a(config, dataset->intrinsics(), std::make_unique<InterruptingRasterizer>(&a_calls, 0),
                dataset->size());
-  for (size_t i = 0; i < 3; ++i) a.process(dataset->load(i));
-  const long before_frame3 = a_calls;
-  a.track(dataset->load(3));
-  const long tracking_calls = a_calls - before_frame3;
+  for (size_t i = 0; i < 5; ++i) a.process(dataset->load(i));
+  const long before_frame5 = a_calls;
+  a.track(dataset->load(5));
+  const long tracking_calls = a_calls - before_frame5;
   a.map_step();
-  const long mapping_calls = a_calls - before_frame3 - tracking_calls;
+  const long mapping_calls = a_calls - before_frame5 - tracking_calls;
   ASSERT_GT(mapping_calls, 4);
 
-  // The same system, interrupted half way through frame 3's mapping step.
+  // The same system, interrupted half way through frame 5's mapping step.
   clear_interrupt();
   long b_calls = 0;
   SlamSystem b(config, dataset->intrinsics(),
-               std::make_unique<InterruptingRasterizer>(&b_calls, before_frame3 + tracking_calls + mapping_calls / 2),
+               std::make_unique<InterruptingRasterizer>(&b_calls, before_frame5 + tracking_calls + mapping_calls / 2),
                dataset->size());
-  for (size_t i = 0; i < 3; ++i) b.process(dataset->load(i));
+  for (size_t i = 0; i < 5; ++i) b.process(dataset->load(i));
   const std::vector<float> means_before(b.map().means(), b.map().means() + 3 * b.map().size());
   const size_t keyframes_before = b.keyframe_count();
-  EXPECT_THROW(b.process(dataset->load(3)), Interrupted);
+  EXPECT_THROW(b.process(dataset->load(5)), Interrupted);
   clear_interrupt();
-  EXPECT_EQ(b.frames_processed(), 3u);
+  EXPECT_EQ(b.frames_processed(), 5u);
+  ASSERT_GT(b.keyframe_spilled_bytes(), 0u) << "the budget made the store spill";
   EXPECT_EQ(b.keyframe_count(), keyframes_before);
   ASSERT_EQ(b.map().size() * 3, means_before.size());
   EXPECT_EQ(0, std::memcmp(b.map().means(), means_before.data(), means_before.size() * sizeof(float)))
-      << "the map is that of frame 2 again";
+      << "the map is that of frame 4 again";
 
-  // Processing frame 3 again gives what the uninterrupted system gave (track + map_step is
+  // Processing frame 5 again gives what the uninterrupted system gave (track + map_step is
   // process, tests/slam/test_run.cpp).
-  b.process(dataset->load(3));
+  b.process(dataset->load(5));
   ASSERT_EQ(a.map().size(), b.map().size());
   EXPECT_EQ(0, std::memcmp(a.map().means(), b.map().means(), 3 * a.map().size() * sizeof(float)));
   EXPECT_TRUE(a.trajectory().back() == b.trajectory().back());
