@@ -260,3 +260,29 @@ TEST(RunCheckpoint, BrokenOrMissingTimingsFileIsNamed) {
   for (const auto& l : log) said |= contains(l, "latest.json is missing");
   EXPECT_TRUE(said);
 }
+
+TEST(RunSemantics, LabelIdsOutsideTheTreeAreSaidOnce) {
+  const fs::path root = hierslam::testing::scratch_dir("robust-unknown-labels-seq");
+  fs::copy(sequence(), root, fs::copy_options::recursive);
+  const fs::path labels = root / "room" / "semantic_class" / "semantic_class_0.png";
+  cv::Mat l = cv::imread(labels.string(), cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(l.empty());
+  l(cv::Rect(0, 0, 10, 10)).setTo(9999);  // no class of Replica's tree
+  cv::imwrite(labels.string(), l);
+
+  DatasetOptions opts;
+  opts.max_frames = 1;
+  const auto dataset = open_dataset("replica", root.string(), "room", opts);
+  SlamConfig config = small_config();
+  config.mapping.first_frame_iterations = 3;
+  RunOptions o;
+  o.out_dir = hierslam::testing::scratch_dir("robust-unknown-labels").string();
+  o.semantic_mode = "hier";
+  o.tree_path = std::string(HIERSLAM_SOURCE_DIR) + "/data/trees/replica.json";
+  std::vector<std::string> log;
+  o.on_message = [&](const std::string& m) { log.push_back(m); };
+  run_slam(*dataset, config, o);
+  size_t said = 0;
+  for (const auto& m : log) said += contains(m, "label ids 9999 are not classes of the tree");
+  EXPECT_EQ(said, 1u);
+}
