@@ -61,6 +61,8 @@ int main(int argc, char** argv) {
               "camera-to-world pose for --scene (default: identity)");
   args.option("--semantic-dims", "D", "semantic channels (synthetic maps; a saved map has its own)", "0");
   args.option("--backend", "LIST", "backends to time, comma separated: cpu, vulkan, vulkan:<device>, auto", "cpu");
+  args.option("--simd", "LIST", "cpu backend: SIMD variants of the blends to time, comma separated "
+              "(avx512, avx2, sse2; default: the one in use)", "");
   args.option("--repeat", "R", "timed repetitions (medians are reported)", "5");
   args.option("--threads", "T", "CPU threads (default: all)", "0");
   args.option("--seed", "S", "seed of the generated room", "1");
@@ -98,7 +100,18 @@ int main(int argc, char** argv) {
 
     RasterSettings settings;
     settings.threads = threads;
+    // One run per (backend, SIMD variant): the variants are the cpu backend's only.
+    std::vector<std::pair<std::string, std::string>> runs;
+    const std::vector<std::string> simd =
+        args.get("--simd").empty() ? std::vector<std::string>{cpu_simd_variant()} : cli::split(args.get("--simd"));
     for (const std::string& backend : cli::split(args.get("--backend"))) {
+      if (resolve_backend(backend) == "cpu")
+        for (const std::string& v : simd) runs.emplace_back(backend, v);
+      else
+        runs.emplace_back(backend, "");
+    }
+    for (const auto& [backend, variant] : runs) {
+      if (!variant.empty()) set_cpu_simd_variant(variant);
       std::string note;
       auto raster = make_rasterizer(backend, &note);
       if (!note.empty()) std::fprintf(stderr, "hierslam_bench: %s\n", note.c_str());
@@ -129,12 +142,12 @@ int main(int argc, char** argv) {
       }
       const double f = cli::median(fwd_ms);
       std::printf(
-          "{\"backend\": \"%s\", \"threads\": %d, \"gaussians\": %zu, \"pixels\": %d, "
+          "{\"backend\": \"%s\", \"simd\": \"%s\", \"threads\": %d, \"gaussians\": %zu, \"pixels\": %d, "
           "\"semantic_dims\": %d, \"intersections\": %zu, \"pairs\": %zu, \"forward_ms\": %.3f, "
           "\"backward_ms\": %.3f, \"pairs_per_s\": %.4g, \"project_ms\": %.3f, \"sort_ms\": %.3f, "
           "\"blend_ms\": %.3f, \"backward_blend_ms\": %.3f, \"backward_project_ms\": %.3f, "
           "\"repeat\": %d}\n",
-          raster->name().c_str(), threads, map.size(), W * H, map.semantic_dims(), stats.intersections,
+          raster->name().c_str(), variant.c_str(), threads, map.size(), W * H, map.semantic_dims(), stats.intersections,
           stats.pairs, f, cli::median(bwd_ms), double(stats.pairs) / (f / 1000.0), cli::median(project_ms),
           cli::median(sort_ms), cli::median(blend_ms), cli::median(bblend_ms), cli::median(bproject_ms), repeat);
       std::fflush(stdout);

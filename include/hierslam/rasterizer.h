@@ -252,6 +252,16 @@ class Rasterizer {
 /// The OpenMP CPU backend, the reference every other backend is tested against.
 std::unique_ptr<Rasterizer> make_cpu_rasterizer();
 
+/// The CPU backend's float blends are compiled for several instruction sets ("avx512",
+/// "avx2", "sse2" on x86-64) and run the best one the processor has, or the one the
+/// environment variable HIERSLAM_SIMD names. For benchmarks: the variants this processor runs
+/// (best first), the one in use, and a process-wide switch (throws hierslam::Error naming the
+/// choices for one it does not run). Every variant computes the same images within float
+/// rounding (tests/raster/test_forward.cpp).
+std::vector<std::string> cpu_simd_variants();
+std::string cpu_simd_variant();
+void set_cpu_simd_variant(const std::string& name);
+
 /// The Vulkan compute backend (docs/vulkan.md). `device_selector`: "" = the first discrete GPU,
 /// else the first device (the environment variable HIERSLAM_VULKAN_DEVICE replaces ""); a
 /// decimal index into the device list; or a case-insensitive substring of the device name.

@@ -27,13 +27,14 @@ if(HIERSLAM_WITH_VULKAN)
 endif()
 
 # The float blends are compiled once per instruction set and chosen at run time, so one binary
-# runs everywhere and uses AVX-512 or AVX2 where the processor has them. Contraction into FMA
-# is off so that every variant computes bit for bit the same images and gradients.
+# runs everywhere and uses AVX-512 or AVX2 where the processor has them. Both of these contract
+# multiply-adds into FMA (4 % faster with AVX2); SSE2 has no FMA. The variants therefore agree
+# within float rounding, not bit for bit (tests/raster: every variant against the reference).
 set_source_files_properties(cpu/blend_rows_sse2.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-Wno-psabi")
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   target_sources(hierslam_raster PRIVATE cpu/blend_rows_avx2.cpp cpu/blend_rows_avx512.cpp)
   set_source_files_properties(cpu/blend_rows_avx2.cpp PROPERTIES
-    COMPILE_OPTIONS "-mavx2;-mfma;-ffp-contract=off;-Wno-psabi")
+    COMPILE_OPTIONS "-mavx2;-mfma;-ffp-contract=fast;-Wno-psabi")
   set_source_files_properties(cpu/blend_rows_avx512.cpp PROPERTIES
     COMPILE_OPTIONS "-mavx512f;-mavx512vl;-mavx512dq;-mavx512bw;-mavx2;-mfma;-ffp-contract=fast;-Wno-psabi")
   target_compile_definitions(hierslam_raster PRIVATE HS_HAVE_X86_VARIANTS=1)

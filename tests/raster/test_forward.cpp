@@ -1,6 +1,7 @@
 // The tiled CPU forward pass against the brute-force reference, and its determinism.
 #include <gtest/gtest.h>
 
+#include <hierslam/error.h>
 #include <hierslam/rasterizer.h>
 
 #include "brute_force.h"
@@ -214,5 +215,14 @@ TEST(CpuForward, EveryCompiledVariantMatchesBruteForce) {
     EXPECT_LE(c.max_error_elsewhere, 1e-5);
   }
   cpu::set_blend_variant(chosen);
-  EXPECT_THROW(cpu::set_blend_variant("no-such-isa"), std::runtime_error);
+  // The public names of the same switch (rasterizer.h), and its error.
+  EXPECT_EQ(cpu_simd_variants(), cpu::available_blend_variants());
+  EXPECT_EQ(cpu_simd_variant(), chosen);
+  try {
+    set_cpu_simd_variant("no-such-isa");
+    ADD_FAILURE() << "no error";
+  } catch (const hierslam::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'no-such-isa' is not available"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sse2"), std::string::npos) << e.what();
+  }
 }

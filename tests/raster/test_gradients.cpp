@@ -2,6 +2,7 @@
 // forward pass, in double precision, per parameter type, per output channel and for the pose.
 #include <gtest/gtest.h>
 
+#include <hierslam/rasterizer.h>
 #include <hierslam/se3.h>
 
 #include "random_scene.h"
@@ -162,8 +163,9 @@ INSTANTIATE_TEST_SUITE_P(Channels, CpuGradients,
                                            Channel::Semantics, Channel::All),
                          channel_name);
 
-TEST(CpuGradients, FloatPathMatchesDouble) {
-  // The engine runs the float instantiation: it must agree with the double one checked above.
+TEST(CpuGradients, FloatPathMatchesDoubleInEveryCompiledVariant) {
+  // The engine runs the float instantiation: it must agree with the double one checked above,
+  // in each instruction-set variant of the blends this processor runs.
   const RandomScene ds = make_random_scene(41, 600, 80, 60, 4);
   const FloatScene fs(ds);
   const LossWeights w = make_weights(ds, Channel::All, 7);
@@ -176,26 +178,32 @@ TEST(CpuGradients, FloatPathMatchesDouble) {
   };
   const Image<float> wc = to_float(w.color), wd = to_float(w.depth), ws = to_float(w.silhouette),
                      wh = to_float(w.semantics);
-  cpu::ForwardState<float> state;
-  cpu::ForwardImages<float> im;
-  cpu::render_forward(fs.view(), fs.cam, true, 2, state, im);
-  cpu::ParamGradients<float> gf;
-  cpu::render_backward(fs.view(), fs.cam, state, im.final_T, im.last_index, {&wc, &wd, &ws, &wh}, gf, 2);
+  const std::string chosen = hierslam::cpu_simd_variant();
+  for (const std::string& variant : hierslam::cpu_simd_variants()) {
+    SCOPED_TRACE(variant);
+    hierslam::set_cpu_simd_variant(variant);
+    cpu::ForwardState<float> state;
+    cpu::ForwardImages<float> im;
+    cpu::render_forward(fs.view(), fs.cam, true, 2, state, im);
+    cpu::ParamGradients<float> gf;
+    cpu::render_backward(fs.view(), fs.cam, state, im.final_T, im.last_index, {&wc, &wd, &ws, &wh}, gf, 2);
 
-  const auto compare = [](const char* name, const std::vector<float>& f, const std::vector<double>& d) {
-    double scale = 0;
-    for (double v : d) scale = std::max(scale, std::abs(v));
-    int bad = 0;
-    for (size_t i = 0; i < d.size(); ++i)
-      if (std::abs(f[i] - d[i]) > 2e-3 * scale + 1e-4 * std::abs(d[i])) ++bad;
-    EXPECT_LE(bad, int(d.size() / 500)) << name;
-  };
-  compare("means", gf.means, gd.means);
-  compare("log_radii", gf.log_radii, gd.log_radii);
-  compare("colors", gf.colors, gd.colors);
-  compare("opacity_logits", gf.opacity_logits, gd.opacity_logits);
-  compare("semantics", gf.semantics, gd.semantics);
-  for (int k = 0; k < 6; ++k) EXPECT_NEAR(gf.pose[k], gd.pose[k], 1e-3 * (1 + std::abs(gd.pose[k])));
+    const auto compare = [](const char* name, const std::vector<float>& f, const std::vector<double>& d) {
+      double scale = 0;
+      for (double v : d) scale = std::max(scale, std::abs(v));
+      int bad = 0;
+      for (size_t i = 0; i < d.size(); ++i)
+        if (std::abs(f[i] - d[i]) > 2e-3 * scale + 1e-4 * std::abs(d[i])) ++bad;
+      EXPECT_LE(bad, int(d.size() / 500)) << name;
+    };
+    compare("means", gf.means, gd.means);
+    compare("log_radii", gf.log_radii, gd.log_radii);
+    compare("colors", gf.colors, gd.colors);
+    compare("opacity_logits", gf.opacity_logits, gd.opacity_logits);
+    compare("semantics", gf.semantics, gd.semantics);
+    for (int k = 0; k < 6; ++k) EXPECT_NEAR(gf.pose[k], gd.pose[k], 1e-3 * (1 + std::abs(gd.pose[k])));
+  }
+  hierslam::set_cpu_simd_variant(chosen);
 }
 
 TEST(CpuGradients, DeterministicAcrossThreads) {

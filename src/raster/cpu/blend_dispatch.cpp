@@ -83,7 +83,11 @@ std::string blend_variant() { return current()->name; }
 
 void set_blend_variant(const std::string& name) {
   const Variant* v = find(name);
-  if (!v) throw Error("blend variant '" + name + "' is not available on this processor");
+  if (!v) {
+    std::string choices;
+    for (const std::string& n : available_blend_variants()) choices += (choices.empty() ? "" : ", ") + n;
+    throw Error("SIMD variant '" + name + "' is not available on this processor (choose " + choices + ")");
+  }
   current() = v;
 }
 
@@ -113,3 +117,11 @@ void blend_backward<float>(const GaussianView<float>& g, const Projected<float>&
 }
 
 }  // namespace hierslam::cpu
+
+namespace hierslam {
+
+std::vector<std::string> cpu_simd_variants() { return cpu::available_blend_variants(); }
+std::string cpu_simd_variant() { return cpu::blend_variant(); }
+void set_cpu_simd_variant(const std::string& name) { cpu::set_blend_variant(name); }
+
+}  // namespace hierslam

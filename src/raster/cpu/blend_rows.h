@@ -28,10 +28,69 @@ typedef int32_t vi __attribute__((vector_size(64)));
 
 inline vf splat(float x) { return vf{} + x; }
 inline vi splat_i(int32_t x) { return vi{} + x; }
-inline vf select(vi mask, vf a, vf b) { return mask ? a : b; }
-inline vf vmin(vf a, vf b) { return a < b ? a : b; }
-inline vf vmax(vf a, vf b) { return a > b ? a : b; }
-inline vi select_i(vi mask, vi a, vi b) { return mask ? a : b; }
+
+// Comparisons and selects, one machine register at a time. Arithmetic on a 16-lane vector
+// wider than the registers is split into registers by GCC, but a comparison or a ?: is
+// lowered lane by lane with a branch per lane (GCC 12: the AVX2 and SSE2 builds of these blends
+// ran 5x slower than AVX-512 for it); applied to each register's part, each is one instruction.
+#if defined(__AVX512F__)
+constexpr int kRegisterLanes = 16;
+#elif defined(__AVX__)
+constexpr int kRegisterLanes = 8;
+#else
+constexpr int kRegisterLanes = 4;
+#endif
+constexpr int kParts = 16 / kRegisterLanes;
+typedef float rf __attribute__((vector_size(4 * kRegisterLanes)));
+typedef int32_t ri __attribute__((vector_size(4 * kRegisterLanes)));
+template <class R>
+struct Parts {
+  R part[kParts];
+};
+template <class R, class V>
+__attribute__((always_inline)) inline Parts<R> parts_of(const V& v) {
+  Parts<R> p;
+  std::memcpy(&p, &v, sizeof v);
+  return p;
+}
+template <class V, class R>
+__attribute__((always_inline)) inline V whole_of(const Parts<R>& p) {
+  V v;
+  std::memcpy(&v, &p, sizeof v);
+  return v;
+}
+/// op(a, b) per register: a mask (-1 where true) of two float vectors.
+template <class Op>
+__attribute__((always_inline)) inline vi compare(vf a, vf b, Op op) {
+  const Parts<rf> x = parts_of<rf>(a), y = parts_of<rf>(b);
+  Parts<ri> out;
+  for (int i = 0; i < kParts; ++i) out.part[i] = op(x.part[i], y.part[i]);
+  return whole_of<vi>(out);
+}
+__attribute__((always_inline)) inline vi lt(vf a, vf b) { return compare(a, b, [](rf x, rf y) { return x < y; }); }
+__attribute__((always_inline)) inline vi le(vf a, vf b) { return compare(a, b, [](rf x, rf y) { return x <= y; }); }
+__attribute__((always_inline)) inline vi gt(vf a, vf b) { return lt(b, a); }
+__attribute__((always_inline)) inline vi ge(vf a, vf b) { return le(b, a); }
+/// a < b on integer vectors.
+__attribute__((always_inline)) inline vi lt_i(vi a, vi b) {
+  const Parts<ri> x = parts_of<ri>(a), y = parts_of<ri>(b);
+  Parts<ri> out;
+  for (int i = 0; i < kParts; ++i) out.part[i] = x.part[i] < y.part[i];
+  return whole_of<vi>(out);
+}
+/// mask ? a : b, lane-wise (mask lanes are 0 or -1).
+template <class V, class R>
+__attribute__((always_inline)) inline V select_parts(vi mask, V a, V b) {
+  const Parts<ri> m = parts_of<ri>(mask);
+  const Parts<R> x = parts_of<R>(a), y = parts_of<R>(b);
+  Parts<R> out;
+  for (int i = 0; i < kParts; ++i) out.part[i] = m.part[i] ? x.part[i] : y.part[i];
+  return whole_of<V>(out);
+}
+__attribute__((always_inline)) inline vf select(vi mask, vf a, vf b) { return select_parts<vf, rf>(mask, a, b); }
+__attribute__((always_inline)) inline vi select_i(vi mask, vi a, vi b) { return select_parts<vi, ri>(mask, a, b); }
+__attribute__((always_inline)) inline vf vmin(vf a, vf b) { return select(lt(a, b), a, b); }
+__attribute__((always_inline)) inline vf vmax(vf a, vf b) { return select(gt(a, b), a, b); }
 inline bool any(vi mask) {
   uint64_t w[8];
   std::memcpy(w, &mask, sizeof w);
@@ -89,7 +148,7 @@ inline void load_blocks(const float* h, int D, int SB, vf* blocks) {
 /// exp(-p) for p in [0, 4.5] (the only range the blend needs), as 2^(-p log2 e): the integer
 /// part goes into the exponent bits, the rest f in [-1/2, 1/2] through the degree-6 Taylor
 /// polynomial of 2^f (|relative error| < 4e-7, well inside the tests' 1e-5).
-inline vf exp_neg(vf p) {
+__attribute__((always_inline)) inline vf exp_neg(vf p) {
   const vf t = p * -1.44269504f;                       // t in [-6.5, 0]
   const vi n = __builtin_convertvector(t - 0.5f, vi);  // truncation: round to nearest for t <= 0
   const vf f = t - __builtin_convertvector(n, vf);     // f in [-1/2, 1/2]
@@ -122,7 +181,7 @@ struct KeyTerms {
   float v, half_C, opacity;
 };
 
-inline KeyTerms key_terms(const vf& px, float u, float v, float A, float B, float C,
+__attribute__((always_inline)) inline KeyTerms key_terms(const vf& px, float u, float v, float A, float B, float C,
                           float opacity) {
   KeyTerms k;
   k.dx = u - px;
@@ -134,16 +193,16 @@ inline KeyTerms key_terms(const vf& px, float u, float v, float A, float B, floa
   return k;
 }
 
-inline RowFootprint footprint(const KeyTerms& k, float py) {
+__attribute__((always_inline)) inline RowFootprint footprint(const KeyTerms& k, float py) {
   RowFootprint f;
   f.dx = k.dx;
   const float dy = k.v - py;
   const vf power = k.ax + (k.bx * dy + k.half_C * (dy * dy));
-  const vi in_ellipse = (power <= float(HS_MAX_POWER)) & (power >= 0.f);
+  const vi in_ellipse = le(power, splat(float(HS_MAX_POWER))) & ge(power, splat(0.f));
   f.G = exp_neg(vmin(splat(float(HS_MAX_POWER)), vmax(splat(0.f), power)));
   const vf a = k.opacity * f.G;
-  f.inside = in_ellipse & (a >= float(HS_ALPHA_MIN));
-  f.clamped = a > float(HS_ALPHA_MAX);
+  f.inside = in_ellipse & ge(a, splat(float(HS_ALPHA_MIN)));
+  f.clamped = gt(a, splat(float(HS_ALPHA_MAX)));
   f.alpha = select(f.clamped, splat(float(HS_ALPHA_MAX)), a);
   return f;
 }
@@ -193,7 +252,7 @@ template <int kSB>
 inline void load_padded(const float* src, size_t avail, int D, int SB, vf* blocks) {
   if (kSB > 0 && avail >= size_t(16 * kSB)) {
     for (int b = 0; b < kSB; ++b) std::memcpy(&blocks[b], src + 16 * b, sizeof(vf));
-    blocks[kSB - 1] = select(lane_index() < splat_i(D - 16 * (kSB - 1)), blocks[kSB - 1], splat(0.f));
+    blocks[kSB - 1] = select(lt_i(lane_index(), splat_i(D - 16 * (kSB - 1))), blocks[kSB - 1], splat(0.f));
   } else {
     load_blocks(src, D, SB, blocks);
   }
@@ -225,7 +284,7 @@ inline void blend_forward_impl(const GaussianView<float>& g, const Projected<flo
       const int tx0 = (tile % tiles_x) * HS_TILE_SIZE, ty0 = (tile / tiles_x) * HS_TILE_SIZE;
       const int rows = std::min(HS_TILE_SIZE, H - ty0);
       const vf px = lane_x(tx0);
-      const vi outside_image = px >= float(W);  // lanes past the right edge never blend
+      const vi outside_image = ge(px, splat(float(W)));  // lanes past the right edge never blend
       for (int r = 0; r < 16; ++r) {
         T[r] = splat(1.f);
         rgb[0][r] = rgb[1][r] = rgb[2][r] = depth[r] = sil[r] = splat(0.f);
@@ -264,7 +323,7 @@ inline void blend_forward_impl(const GaussianView<float>& g, const Projected<flo
           const vi ok = f.inside & ~done[r];
           if (!any(ok)) continue;
           const vf next_T = T[r] * (1.f - f.alpha);
-          const vi saturates = ok & (next_T < float(HS_T_MIN));
+          const vi saturates = ok & lt(next_T, splat(float(HS_T_MIN)));
           const vi contributes = ok & ~saturates;
           const vf w = select(contributes, f.alpha * T[r], splat(0.f));
           rgb[0][r] += c[0] * w;
@@ -424,7 +483,7 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
         float* rec = &records[size_t(slot) * RW];
         const vi position = splat_i(int32_t(k - begin));  // contributes where position < last
         // Rows whose pixels all stopped before this key need no footprint.
-        const uint32_t live_rows = lane_bits(row_last > position);
+        const uint32_t live_rows = lane_bits(lt_i(position, row_last));
         const int32_t* box = &proj.pixel_box[4 * gi];
         const int y0 = live_rows ? std::max(box[1], ty0 + __builtin_ctz(live_rows)) : 1;
         const int y1 = live_rows ? std::min(box[3], ty0 + 31 - __builtin_clz(live_rows)) : 0;
@@ -452,7 +511,7 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
         for (int py = y0; py <= y1; ++py) {
           const int r = py - ty0;
           const RowFootprint& f = f_rows[py - y0];
-          const vi ok = f.inside & (position < last[r]);
+          const vi ok = f.inside & lt_i(position, last[r]);
           if (!any(ok)) continue;
           touched = true;
           const vf one_minus_alpha = 1.f - f.alpha;
