@@ -4,7 +4,10 @@
 //   L = sum over pixels with valid depth and silhouette > threshold of
 //       depth_weight * |D - D_obs| + color_weight * sum_c |C_c - C_obs,c|,
 // with the map held fixed. Two optimizers share this interface: Adam on the twist (as the
-// reference, lowest-loss pose kept) and a second-order solver on Ceres.
+// reference, lowest-loss pose kept), Levenberg-Marquardt on Ceres, and "gn": Levenberg-Marquardt
+// with the normal equations built from the rasterizer's per-pixel pose Jacobians. Any of them
+// may start from an alignment stage (`align`): the frame aligned to one render of the map by
+// dense Gauss-Newton on depth and intensity, with no render per step.
 #include <memory>
 #include <string>
 
@@ -16,8 +19,8 @@
 namespace hierslam {
 
 struct TrackingConfig {
-  std::string optimizer = "adam";   ///< "adam" or "ceres"
-  int iterations = 40;              ///< Adam steps, or the most Ceres iterations
+  std::string optimizer = "adam";   ///< "adam", "ceres" or "gn"
+  int iterations = 40;              ///< Adam steps, or the most Ceres / Gauss-Newton iterations
   double depth_weight = 1.0;
   double color_weight = 0.5;
   double silhouette_threshold = 0.99;
@@ -28,9 +31,16 @@ struct TrackingConfig {
   double robust_scale = 0.002;
   /// Coarse-to-fine: number of extra half-resolution levels tracked first (0 = none).
   int pyramid_levels = 0;
-  /// Ceres: residuals (and Jacobians) on the pixels of this grid only (x and y multiples of
+  /// Ceres and gn: residuals (and Jacobians) on the pixels of this grid only (x and y multiples of
   /// it; 1 = every pixel). The loss that picks the kept pose always counts every pixel.
-  int ceres_pixel_stride = 1;
+  int pixel_stride = 1;
+  /// The alignment stage before the optimizer: on or off, its pyramid levels (1 = tracking
+  /// resolution only), its most Gauss-Newton iterations per level, and the gate on a
+  /// correspondence's depth difference at the finest level (metres; doubled per coarser level).
+  bool align = false;
+  int align_levels = 3;
+  int align_iterations = 10;
+  double align_max_depth_diff = 0.07;
   /// A track is reported as failed when fewer than this fraction of the valid-depth pixels
   /// are inside the mask, or when the final loss per masked pixel exceeds `loss_jump` times
   /// the previous frame's.
@@ -73,7 +83,7 @@ class PoseOptimizer {
                                const TrackingConfig& config) = 0;
 };
 
-/// "adam" or "ceres"; throws hierslam::Error naming the choices otherwise.
+/// "adam", "ceres" or "gn" (each behind the alignment stage); throws hierslam::Error naming the choices otherwise.
 std::unique_ptr<PoseOptimizer> make_pose_optimizer(const std::string& name);
 
 /// Constant-velocity prediction of the next world-to-camera pose from the last two:

@@ -225,6 +225,9 @@ void init_datasets(py::module_& m) {
       .def_property_readonly("intrinsics", &Dataset::intrinsics, "Intrinsics of the frames as delivered.")
       .def_property_readonly("has_labels", &Dataset::has_labels, "Whether frames carry label images.")
       .def_property_readonly("classes", &Dataset::classes, "The class list (empty when there is none).")
+      .def_property_readonly("notes", &Dataset::notes,
+                             "What opening the sequence accepted with a remark: poses projected onto the nearest "
+                             "rigid transform, default intrinsics.")
       .def("__len__", &Dataset::size)
       .def("__getitem__",
            [](const Dataset& d, py::ssize_t i) {

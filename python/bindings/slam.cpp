@@ -164,7 +164,12 @@ void init_slam(py::module_& m) {
       .def_readwrite("lr_rotation", &TrackingConfig::lr_rotation, "Adam step on the rotation, radians.")
       .def_readwrite("robust_scale", &TrackingConfig::robust_scale, "Ceres: robust loss scale.")
       .def_readwrite("pyramid_levels", &TrackingConfig::pyramid_levels, "Extra half-resolution levels tracked first.")
-      .def_readwrite("ceres_pixel_stride", &TrackingConfig::ceres_pixel_stride, "Ceres: residual pixel grid.")
+      .def_readwrite("pixel_stride", &TrackingConfig::pixel_stride, "Ceres and gn: residuals on the pixels of this grid only (1 = every pixel).")
+      .def_readwrite("align", &TrackingConfig::align, "Align the frame to one render of the map before the optimizer.")
+      .def_readwrite("align_levels", &TrackingConfig::align_levels, "align: pyramid levels of the dense alignment.")
+      .def_readwrite("align_iterations", &TrackingConfig::align_iterations, "align: most Gauss-Newton iterations per level.")
+      .def_readwrite("align_max_depth_diff", &TrackingConfig::align_max_depth_diff,
+                     "align: correspondence gate on the depth difference at the finest level, metres.")
       .def_readwrite("min_visible_fraction", &TrackingConfig::min_visible_fraction, "Failure: fewer masked pixels than this fraction.")
       .def_readwrite("loss_jump", &TrackingConfig::loss_jump, "Failure: loss per pixel above this times the previous frame's.");
 
@@ -174,6 +179,8 @@ void init_slam(py::module_& m) {
       .def_readwrite("first_frame_iterations", &MappingConfig::first_frame_iterations, "Iterations of the first mapping step.")
       .def_readwrite("map_every", &MappingConfig::map_every, "A mapping step at frame 0 and every t with (t + 1) % map_every == 0.")
       .def_readwrite("keyframe_every", &MappingConfig::keyframe_every, "Keyframe spacing.")
+      .def_readwrite("keyframe_memory_mb", &MappingConfig::keyframe_memory_mb,
+                     "MiB of keyframe pixels kept in memory; older keyframes spill to a file (0: no budget).")
       .def_readwrite("window", &MappingConfig::window, "Keyframes optimised together.")
       .def_readwrite("overlap_pixels", &MappingConfig::overlap_pixels, "Pixels sampled for the overlap test.")
       .def_readwrite("overlap_border", &MappingConfig::overlap_border, "Border kept clear in the overlap test, px.")
@@ -318,7 +325,9 @@ void init_slam(py::module_& m) {
       .def_property_readonly("config", [](const PySlam& s) { return s.system->config(); }, "The config (a copy).")
       .def_property_readonly("frames_processed", [](const PySlam& s) { return s.system->frames_processed(); }, "Frames stepped so far (the next frame index).")
       .def_property_readonly("keyframe_count", [](const PySlam& s) { return s.system->keyframe_count(); }, "Keyframes held.")
-      .def_property_readonly("keyframe_bytes", [](const PySlam& s) { return s.system->keyframe_bytes(); }, "Bytes held for keyframes.")
+      .def_property_readonly("keyframe_bytes", [](const PySlam& s) { return s.system->keyframe_bytes(); }, "Bytes held for keyframes in memory.")
+      .def_property_readonly("keyframe_spilled_bytes", [](const PySlam& s) { return s.system->keyframe_spilled_bytes(); },
+                             "Keyframe bytes spilled to the keyframe file (beyond mapping.keyframe_memory_mb).")
       .def("metrics", &metrics_of,
            "A dict: frames, num_gaussians, map_bytes, keyframes, keyframe_bytes, seconds_per_frame, "
            "failed_tracks, and with ground truth ate_rmse_cm, ate_mean_cm, ate_max_cm (estimate "

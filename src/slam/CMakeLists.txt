@@ -9,6 +9,9 @@ hierslam_add_layer(slam
   tracking/tracker_adam.cpp
   tracking/tracker_factory.cpp
   tracking/tracker_ceres.cpp
+  tracking/tracker_align.cpp
+  tracking/tracker_gn.cpp
+  tracking/render_alignment.cpp
   tracking/se3_manifold.cpp
   tracking/frame_pyramid.cpp
   mapping/keyframes.cpp

@@ -52,6 +52,13 @@ class Reader {
             },
             [&target] { return json(target); }};
   }
+  Field boolean(bool& target) {
+    return {[this, &target](const json& v, const std::string& key) {
+              if (!v.is_boolean()) fail(key, "expected true or false, got " + v.dump());
+              target = v.get<bool>();
+            },
+            [&target] { return json(target); }};
+  }
   Field seed(uint64_t& target) {
     return {[this, &target](const json& v, const std::string& key) {
               if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<long long>() >= 0))
@@ -100,7 +107,7 @@ std::map<std::string, Section> schema(SlamConfig& c, Reader& r) {
   MappingConfig& m = c.mapping;
   std::map<std::string, Section> s;
   s["tracking"] = {
-      {"optimizer", r.choice(t.optimizer, {"adam", "ceres"})},
+      {"optimizer", r.choice(t.optimizer, {"adam", "ceres", "gn"})},
       {"iterations", r.integer(t.iterations, 0, 100000)},
       {"depth_weight", r.number(t.depth_weight, 0, 1e6)},
       {"color_weight", r.number(t.color_weight, 0, 1e6)},
@@ -109,6 +116,11 @@ std::map<std::string, Section> schema(SlamConfig& c, Reader& r) {
       {"lr_rotation", r.number(t.lr_rotation, 0, 10)},
       {"robust_scale", r.number(t.robust_scale, 1e-9, 1e6)},
       {"pyramid_levels", r.integer(t.pyramid_levels, 0, 6)},
+      {"pixel_stride", r.integer(t.pixel_stride, 1, 64)},
+      {"align", r.boolean(t.align)},
+      {"align_levels", r.integer(t.align_levels, 1, 6)},
+      {"align_iterations", r.integer(t.align_iterations, 0, 1000)},
+      {"align_max_depth_diff", r.number(t.align_max_depth_diff, 1e-6, 100)},
       {"min_visible_fraction", r.number(t.min_visible_fraction, 0, 1)},
       {"loss_jump", r.number(t.loss_jump, 1, 1e9)},
   };

@@ -4,6 +4,8 @@ target_link_libraries(test_slam PRIVATE hierslam_synth ${OpenCV_LIBS})  # OpenCV
 target_include_directories(test_slam SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 hierslam_add_test(test_slam_ceres slam test_tracker_ceres.cpp)
 target_link_libraries(test_slam_ceres PRIVATE hierslam_synth Ceres::ceres)  # the manifold header includes Ceres
+hierslam_add_test(test_slam_align slam test_tracker_align.cpp)
+target_link_libraries(test_slam_align PRIVATE hierslam_synth)
 hierslam_add_test(test_slam_recovery slam test_tracking_recovery.cpp)
 target_link_libraries(test_slam_recovery PRIVATE hierslam_synth)
 if(HIERSLAM_WITH_VULKAN)

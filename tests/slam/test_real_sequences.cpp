@@ -1,5 +1,5 @@
 // SLAM on the real ICL-NUIM living-room sample of ../shared/data (skipped when absent): the
-// first 12 frames at half resolution with the fast profile (40 tracking iterations), against its reference trajectory.
+// first 12 frames at half resolution with the fast profile, against its reference trajectory.
 #include <gtest/gtest.h>
 
 #include <hierslam/run.h>
@@ -13,7 +13,6 @@ TEST(RealSequence, IclLivingRoomFirstFrames) {
   SlamConfig config = load_slam_config(std::string(HIERSLAM_SOURCE_DIR) + "/configs/icl_fast.json");
   config.downscale = 0.5;
   config.checkpoint_every = 0;
-  config.tracking.iterations = 40;
   DatasetOptions options;
   options.downscale = config.downscale;
   options.max_frames = 12;

@@ -204,7 +204,7 @@ TEST(CeresTracker, RecoversAPerturbationOfFrameZero) {
     TrackingConfig config;
     config.optimizer = "ceres";
     config.pyramid_levels = levels;
-    config.ceres_pixel_stride = setup[1];
+    config.pixel_stride = setup[1];
     const Mat4 start = perturbed(fx.truth[0]);
     const TrackingResult r = ceres->track(fx.map, fx.rendered[0], start, *raster, config);
     const PoseError before = pose_error(start, fx.truth[0]);

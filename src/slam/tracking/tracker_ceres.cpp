@@ -3,7 +3,7 @@
 //
 // Problem: one parameter block, T_cw as (t, q) on the SE(3) manifold of se3_manifold.h (the
 // tangent is the engine's left twist). One residual block of one residual per pixel and
-// channel, on the pixels with valid observed depth (on the ceres_pixel_stride grid):
+// channel, on the pixels with valid observed depth (on the pixel_stride grid):
 //   r_depth = depth_weight (D - D_obs),  r_c = color_weight (C_c - C_obs,c),
 // each under a Huber loss of scale robust_scale, which stands in for the L1 of the tracking
 // loss: for |r| > a, rho(r^2) = 2 a |r| - a^2, i.e. the weighted L1 up to a factor 2a.
@@ -293,7 +293,7 @@ class CeresTracker final : public PoseOptimizer {
       consider(initial, render);
     }
     Mat4 pose = initial;
-    const int stride = std::max(1, config.ceres_pixel_stride);
+    const int stride = std::max(1, config.pixel_stride);
     for (int l = int(levels.size()) - 1; l >= 0; --l) {
       const LevelOutcome o =
           solve_level(map, levels[size_t(l)], rasterizer, settings, config,

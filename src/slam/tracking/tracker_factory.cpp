@@ -6,9 +6,11 @@
 namespace hierslam {
 
 std::unique_ptr<PoseOptimizer> make_pose_optimizer(const std::string& name) {
-  if (name == "adam") return tracking::make_adam_tracker();
-  if (name == "ceres") return tracking::make_ceres_tracker();
-  throw Error("unknown tracking optimizer '" + name + "' (choose adam or ceres)");
+  // Each behind the alignment stage, which passes straight through unless TrackingConfig::align.
+  if (name == "adam") return tracking::with_alignment_stage(tracking::make_adam_tracker());
+  if (name == "ceres") return tracking::with_alignment_stage(tracking::make_ceres_tracker());
+  if (name == "gn") return tracking::with_alignment_stage(tracking::make_gn_tracker());
+  throw Error("unknown tracking optimizer '" + name + "' (choose adam, ceres or gn)");
 }
 
 }  // namespace hierslam
