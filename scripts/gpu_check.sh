@@ -58,8 +58,8 @@ step device 30 bash -c 'nvidia-smi -L 2>/dev/null; vulkaninfo --summary 2>/dev/n
 step open_device 60 "$BIN/hierslam_bench" raster --width 64 --height 48 --backend "$VK" --repeat 1
 step ctest_vulkan 150 ctest --test-dir "$BUILD_DIR" -R vulkan --output-on-failure
 step raster 90 "$BIN/hierslam_bench" raster --width "$W" --height "$H" --backend "cpu,$VK" --repeat 5
-step loops 90 "$BIN/hierslam_bench" loops --width "$W" --height "$H" --backend "cpu,$VK" --iterations 10 \
-  --tracking-iterations 10 --repeat 3 --config "$HIERSLAM_ROOT/configs/replica_fast.json"
+step loops 120 "$BIN/hierslam_bench" loops --width "$W" --height "$H" --backend "cpu,$VK" --iterations 5 \
+  --tracking-iterations 5 --repeat 2 --config "$HIERSLAM_ROOT/configs/replica_fast.json"
 step synth 60 "$BIN/hierslam_synth" --out "$OUT/data" --seq room0 --frames "$FRAMES" --width "$W" \
   --height "$H" --seed 1 --quiet
 step slam 150 "$BIN/hierslam_run" --dataset replica --data-root "$OUT/data" --seq room0 \

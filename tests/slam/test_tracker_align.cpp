@@ -12,6 +12,7 @@
 
 #include <hierslam/tracking.h>
 
+#include "pose_error.h"
 #include "slam/tracking/optimizers.h"
 #include "slam/tracking/render_alignment.h"
 #include "slam_scene.h"
@@ -23,15 +24,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-/// Camera-centre distance (metres) and rotation angle (degrees) between two T_cw.
-struct PoseError {
-  double translation = 0, degrees = 0;
-};
-PoseError pose_error(const Mat4& estimate, const Mat4& truth) {
-  const Mat4 a = se3_inverse(estimate), b = se3_inverse(truth);
-  return {(a.topRightCorner<3, 1>() - b.topRightCorner<3, 1>()).norm(),
-          so3_log(a.topLeftCorner<3, 3>().transpose() * b.topLeftCorner<3, 3>()).norm() * 180 / kPi};
-}
+using hierslam::testing::PoseError;
+using hierslam::testing::pose_error;
 
 /// Frames 0-3 of the scene twice: as ray-cast (`raycast`) and as the seeded map's own renders
 /// at the true poses (`rendered`, the blended depth where the silhouette > 0.5, as the tracking

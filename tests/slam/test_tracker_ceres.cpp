@@ -12,6 +12,7 @@
 #include <hierslam/synth.h>
 #include <hierslam/tracking.h>
 
+#include "pose_error.h"
 #include "slam/tracking/frame_pyramid.h"
 #include "slam/tracking/optimizers.h"
 #include "slam/tracking/se3_manifold.h"
@@ -29,17 +30,8 @@ Mat4 some_pose() {
   return se3_exp(xi);
 }
 
-/// Camera-centre distance (metres) and rotation angle (degrees) between two T_cw.
-struct PoseError {
-  double translation = 0, degrees = 0;
-};
-PoseError pose_error(const Mat4& estimate, const Mat4& truth) {
-  const Mat4 a = se3_inverse(estimate), b = se3_inverse(truth);
-  PoseError e;
-  e.translation = (a.topRightCorner<3, 1>() - b.topRightCorner<3, 1>()).norm();
-  e.degrees = so3_log(a.topLeftCorner<3, 3>().transpose() * b.topLeftCorner<3, 3>()).norm() * 180 / kPi;
-  return e;
-}
+using hierslam::testing::PoseError;
+using hierslam::testing::pose_error;
 
 /// A generated room at 160x120 and a map seeded from frame 0 at its ground-truth pose, with
 /// two sets of observations of frames 0-3:
