@@ -30,7 +30,6 @@ class AdamTracker final : public PoseOptimizer {
     result.world_to_camera = initial;
     double best = std::numeric_limits<double>::infinity();
     size_t initial_masked = 0;
-    constexpr double kMinCoverage = 0.9;
     Vec6 m = Vec6::Zero(), v = Vec6::Zero();
     const double b1 = 0.9, b2 = 0.999, eps = 1e-8;
     Vec6 lr;
@@ -55,7 +54,7 @@ class AdamTracker final : public PoseOptimizer {
       // unclamped EWA footprint veiled the whole image; the rasterizer clamps J now, see
       // tests/slam/test_tracking_recovery.cpp.)
       const double per_pixel = loss.masked_pixels ? loss.value / double(loss.masked_pixels) : 0.0;
-      const bool comparable = double(loss.masked_pixels) >= kMinCoverage * double(initial_masked);
+      const bool comparable = double(loss.masked_pixels) >= kMinComparableCoverage * double(initial_masked);
       if (loss.masked_pixels > 0 && comparable && per_pixel < best) {
         best = per_pixel;
         result.world_to_camera = camera.world_to_camera;

@@ -29,8 +29,6 @@
 namespace hierslam::tracking {
 namespace {
 
-/// A candidate must keep this fraction of the start's masked pixels (see tracker_adam.cpp).
-constexpr double kMinCoverage = 0.9;
 /// Steps below this norm (metres and radians) end the solve.
 constexpr double kConvergedStep = 1e-6;
 /// Two rejected steps in a row end it too: the loss is only piecewise smooth (mask, L1 kink).
@@ -124,7 +122,7 @@ class GaussNewtonTracker final : public PoseOptimizer {
       const Mat4 candidate = se3_orthonormalize(se3_left_update(step, result.world_to_camera));
       RenderResult render = render_at(candidate);
       const TrackingLoss loss = tracking_loss(render, frame, config);
-      const bool comparable = double(loss.masked_pixels) >= kMinCoverage * double(initial_masked);
+      const bool comparable = double(loss.masked_pixels) >= kMinComparableCoverage * double(initial_masked);
       if (loss.masked_pixels > 0 && comparable && per_pixel(loss) < per_pixel(best_loss)) {
         result.world_to_camera = candidate;
         best_render = std::move(render);

@@ -4,6 +4,11 @@
 
 namespace hierslam::tracking {
 
+/// A candidate pose is compared with the best so far only when its mask keeps at least this
+/// fraction of the start pose's masked pixels (the Adam and Gauss-Newton trackers' rule: a pose
+/// looking past the map's edge explains fewer pixels and would otherwise look better).
+constexpr double kMinComparableCoverage = 0.9;
+
 /// Marks `result` failed when too few of the valid-depth pixels are explained by the map
 /// (silhouette mask), or when no pose had any masked pixel. The loss-jump test needs the
 /// previous frame and is made by the SLAM loop (see TrackingConfig::loss_jump).
