@@ -77,6 +77,8 @@ void print_metrics(const RunMetrics& m) {
   row("tracking", "tracking_ms_per_iter", "ms / iteration", "%.1f");
   row("tracking renders", "tracking_renders_per_frame", "per frame", "%.1f");
   row("mapping", "mapping_ms_per_iter", "ms / iteration", "%.1f");
+  if (m.values.count("mapping_in_view_fraction"))
+    std::printf("  %-26s %12.1f %% of the map\n", "mapping in view", 100 * m.values.at("mapping_in_view_fraction"));
   row("time", "seconds_per_frame", "s / frame", "%.2f");
   row("render", "render_fps", "FPS", "%.1f");
   row("tracking failures", "tracking_failures", "frames", "%.0f");

@@ -156,8 +156,10 @@ class MapOptimizer {
   virtual double iterate(int view, const SemanticLossFn& semantic_loss = {}) = 0;
   /// Removes the Gaussians with opacity logit < max_opacity_logit, log radius >
   /// max_log_radius, or a mean or log radius that is not finite, with their Adam moments,
-  /// keeping the order of the others. Returns how many it removed.
-  virtual size_t prune(float max_opacity_logit, float max_log_radius) = 0;
+  /// keeping the order of the others. Returns how many it removed; `removed` (may be null)
+  /// gets a flag per Gaussian before the prune, 1 where it was removed.
+  virtual size_t prune(float max_opacity_logit, float max_log_radius,
+                       std::vector<unsigned char>* removed = nullptr) = 0;
   /// Gaussians in the optimizer's copy of the map.
   virtual size_t size() const = 0;
 

@@ -91,6 +91,9 @@ struct FrameReport {
   size_t gaussians_pruned = 0;
   int mapping_iterations = 0;
   double mapping_seconds = 0;
+  /// Gaussians the mapping step optimised: those some view of its window may see (the others
+  /// would not change), out of the map's gaussians_in_map then.
+  size_t gaussians_in_view = 0, gaussians_in_map = 0;
   double mapping_final_loss = 0;
   double mapping_semantic_loss = 0;  ///< semantic_weight x L_sem of the last mapping iteration
   bool loss_jump = false;      ///< tracking loss per pixel jumped (see TrackingConfig::loss_jump)

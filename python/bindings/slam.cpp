@@ -241,6 +241,9 @@ void init_slam(py::module_& m) {
       .def_readonly("gaussians_pruned", &FrameReport::gaussians_pruned, "Gaussians pruned.")
       .def_readonly("mapping_iterations", &FrameReport::mapping_iterations, "Mapping iterations run after this frame.")
       .def_readonly("mapping_seconds", &FrameReport::mapping_seconds, "Wall time of the mapping step, seconds.")
+      .def_readonly("gaussians_in_view", &FrameReport::gaussians_in_view,
+                    "Gaussians the mapping step optimised: those some view of its window may see.")
+      .def_readonly("gaussians_in_map", &FrameReport::gaussians_in_map, "Gaussians in the map at the mapping step.")
       .def_readonly("mapping_final_loss", &FrameReport::mapping_final_loss, "Final mapping loss.")
       .def_readonly("mapping_semantic_loss", &FrameReport::mapping_semantic_loss, "semantic_weight x L_sem of the last mapping iteration.")
       .def_readonly("loss_jump", &FrameReport::loss_jump, "The tracking loss per pixel jumped (TrackingConfig.loss_jump).")

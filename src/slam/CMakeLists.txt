@@ -18,6 +18,7 @@ hierslam_add_layer(slam
   mapping/keyframe_store.cpp
   mapping/densify.cpp
   mapping/optimize_map.cpp
+  mapping/window_visibility.cpp
   mapping/host_map_optimizer.cpp
   run.cpp)
 target_link_libraries(hierslam_slam PUBLIC hierslam_core hierslam_raster hierslam_io hierslam_semantics

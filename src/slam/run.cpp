@@ -48,13 +48,15 @@ struct Totals {
   double tracking_seconds = 0, mapping_seconds = 0;
   double tracking_iterations = 0, mapping_iterations = 0, tracking_renders = 0;
   double tracked_frames = 0, failures = 0, wall_seconds = 0;
+  double mapping_in_view = 0, mapping_in_map = 0;  // Gaussians, summed over the mapping steps
 };
 
 nlohmann::json totals_json(const Totals& t) {
   return {{"tracking_seconds", t.tracking_seconds}, {"mapping_seconds", t.mapping_seconds},
           {"tracking_iterations", t.tracking_iterations}, {"mapping_iterations", t.mapping_iterations},
           {"tracking_renders", t.tracking_renders}, {"tracked_frames", t.tracked_frames},
-          {"failures", t.failures}, {"wall_seconds", t.wall_seconds}};
+          {"failures", t.failures}, {"wall_seconds", t.wall_seconds},
+          {"mapping_in_view", t.mapping_in_view}, {"mapping_in_map", t.mapping_in_map}};
 }
 
 Totals totals_from(const nlohmann::json& j) {
@@ -67,6 +69,8 @@ Totals totals_from(const nlohmann::json& j) {
   t.tracked_frames = j.value("tracked_frames", 0.0);
   t.failures = j.value("failures", 0.0);
   t.wall_seconds = j.value("wall_seconds", 0.0);
+  t.mapping_in_view = j.value("mapping_in_view", 0.0);
+  t.mapping_in_map = j.value("mapping_in_map", 0.0);
   return t;
 }
 
@@ -220,6 +224,8 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
     }
     totals.mapping_seconds += report.mapping_seconds;
     totals.mapping_iterations += report.mapping_iterations;
+    totals.mapping_in_view += double(report.gaussians_in_view);
+    totals.mapping_in_map += double(report.gaussians_in_map);
     if (options.on_frame) options.on_frame(report, i + 1, N);
     if (config.checkpoint_every > 0 && (i + 1) % size_t(config.checkpoint_every) == 0 && i + 1 < N)
       write_checkpoint();
@@ -358,6 +364,8 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
       totals.tracked_frames ? totals.tracking_renders / totals.tracked_frames : 0;
   m["mapping_ms_per_iter"] =
       totals.mapping_iterations ? 1000 * totals.mapping_seconds / totals.mapping_iterations : 0;
+  // The share of the map the mapping steps optimised (the rest was out of every window view).
+  m["mapping_in_view_fraction"] = totals.mapping_in_map ? totals.mapping_in_view / totals.mapping_in_map : 0;
   m["seconds_per_frame"] = totals.wall_seconds / double(N);
   m["tracking_failures"] = totals.failures;
   m["render_fps"] = render_ms.empty() ? 0 : 1000.0 / median(render_ms);

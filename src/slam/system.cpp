@@ -221,6 +221,8 @@ void SlamSystem::map_into(FrameReport& report) {
   report.mapping_iterations = ms.iterations;
   report.gaussians_pruned = ms.pruned;
   report.mapping_seconds = ms.seconds;
+  report.gaussians_in_view = ms.in_view;
+  report.gaussians_in_map = ms.in_map;
   report.mapping_final_loss = ms.final_loss;
   report.mapping_semantic_loss = ms.semantic_loss;
 }

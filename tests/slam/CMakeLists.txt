@@ -23,3 +23,6 @@ if(HIERSLAM_WITH_VULKAN)
   hierslam_add_test(test_vulkan_tracking slam test_vulkan_tracking.cpp)
   target_link_libraries(test_vulkan_tracking PRIVATE hierslam_synth)
 endif()
+# The mapping window: the Gaussians in view only.
+hierslam_add_test(test_slam_mapping slam test_mapping_window.cpp)
+target_link_libraries(test_slam_mapping PRIVATE hierslam_synth)

@@ -85,18 +85,23 @@ double semantic_l2(const ImageF& s, ImageF* grad) {
 struct Outcome {
   std::vector<double> losses;
   std::vector<size_t> pruned;
+  std::vector<std::vector<unsigned char>> removed;  // each prune's flags
   GaussianMap map;
 };
 
 // `map`: the map the optimizer was made for (the host optimizer works on it in place).
 Outcome optimise(MapOptimizer& opt, GaussianMap& map, const Views& views, int iterations, bool semantics) {
-  Outcome out{{}, {}, GaussianMap(map.semantic_dims())};
+  Outcome out{{}, {}, {}, GaussianMap(map.semantic_dims())};
   for (size_t v = 0; v < views.frames.size(); ++v)
     opt.add_view(views.frames[v].color, views.frames[v].depth, views.cameras[v]);
   const float max_logit = float(std::log(0.005 / 0.995)), max_log_r = float(std::log(0.2));
   for (int it = 0; it < iterations; ++it) {
     out.losses.push_back(opt.iterate(it % int(views.frames.size()), semantics ? SemanticLossFn(semantic_l2) : SemanticLossFn()));
-    if (it == 0 || it == iterations / 2) out.pruned.push_back(opt.prune(max_logit, max_log_r));
+    if (it == 0 || it == iterations / 2) {
+      out.removed.emplace_back();
+      out.pruned.push_back(opt.prune(max_logit, max_log_r, &out.removed.back()));
+      EXPECT_EQ(size_t(std::count(out.removed.back().begin(), out.removed.back().end(), 1)), out.pruned.back());
+    }
   }
   opt.finish(map);
   out.map = map;
@@ -126,6 +131,7 @@ void expect_close_params(const float* dev, const float* cpu, size_t n, double lr
 
 void compare(const Outcome& dev, const Outcome& cpu, const MapAdamSettings& a, int steps) {
   ASSERT_EQ(dev.pruned, cpu.pruned);
+  ASSERT_EQ(dev.removed, cpu.removed);
   ASSERT_EQ(dev.map.size(), cpu.map.size());
   ASSERT_EQ(dev.losses.size(), cpu.losses.size());
   for (size_t i = 0; i < cpu.losses.size(); ++i)

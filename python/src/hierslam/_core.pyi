@@ -363,6 +363,8 @@ class FrameReport:
     gaussians_pruned: int
     mapping_iterations: int
     mapping_seconds: float
+    gaussians_in_view: int
+    gaussians_in_map: int
     mapping_final_loss: float
     mapping_semantic_loss: float
     loss_jump: bool

@@ -28,6 +28,14 @@ uint32_t Compaction::select(const Buffer& means, const Buffer& log_radii, const 
   return kept_;
 }
 
+std::vector<unsigned char> Compaction::removed_flags() const {
+  std::vector<uint32_t> keep(count_);
+  if (count_) keep_.download(keep.data(), size_t(count_) * 4);
+  std::vector<unsigned char> removed(count_);
+  for (uint32_t i = 0; i < count_; ++i) removed[i] = keep[i] == 0u;
+  return removed;
+}
+
 void Compaction::record(Batch& b, Buffer& buffer, uint32_t stride) {
   const size_t values = size_t(count_) * stride;
   if (values == 0 || kept_ == count_) return;

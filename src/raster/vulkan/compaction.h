@@ -5,6 +5,7 @@
 // leaving the device.
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "raster/vulkan/batch.h"
 #include "raster/vulkan/scan.h"
@@ -22,6 +23,9 @@ class Compaction {
   /// Records the compaction of `buffer` (`stride` floats per Gaussian) by the last select():
   /// the survivors' values move to the front, in order. Nothing is submitted.
   void record(Batch& batch, Buffer& buffer, uint32_t stride);
+
+  /// The last select()'s flags, read back: 1 for each Gaussian it removes.
+  std::vector<unsigned char> removed_flags() const;
 
   uint32_t count() const { return count_; }
   uint32_t kept() const { return kept_; }

@@ -110,12 +110,14 @@ class DeviceMapOptimizer final : public MapOptimizer {
     return run(view, {}, &term, result);
   }
 
-  size_t prune(float max_opacity_logit, float max_log_radius) override {
+  size_t prune(float max_opacity_logit, float max_log_radius, std::vector<unsigned char>* removed) override {
     const uint32_t N = uint32_t(map_->count());
+    if (removed) removed->assign(N, 0);
     if (N == 0) return 0;
     const uint32_t kept = compaction_.select(map_->means, map_->log_radii, map_->opacity_logits, N,
                                              max_opacity_logit, max_log_radius);
     if (kept == N) return 0;
+    if (removed) *removed = compaction_.removed_flags();
     Batch b(ctx_);
     map_->compact(b, compaction_);
     const uint32_t strides[5] = {3, 1, 3, 1, uint32_t(map_->semantic_dims())};

@@ -96,14 +96,12 @@ class HostMapOptimizer final : public MapOptimizer {
     return total;
   }
 
-  size_t prune(float max_opacity_logit, float max_log_radius) override {
-    std::vector<unsigned char> flags(map_.size(), 0);
-    for (size_t i = 0; i < map_.size(); ++i)
-      flags[i] = map_.opacity_logits()[i] < max_opacity_logit || map_.log_radii()[i] > max_log_radius ||
-                 !std::isfinite(map_.means()[3 * i]) || !std::isfinite(map_.log_radii()[i]);
-    const size_t removed = map_.remove_if(flags);
-    if (removed) groups_.remove_if(flags, map_.semantic_dims());
-    return removed;
+  size_t prune(float max_opacity_logit, float max_log_radius, std::vector<unsigned char>* removed) override {
+    std::vector<unsigned char> flags = prune_flags(map_, max_opacity_logit, max_log_radius);
+    const size_t count = map_.remove_if(flags);
+    if (count) groups_.remove_if(flags, map_.semantic_dims());
+    if (removed) *removed = std::move(flags);
+    return count;
   }
 
   size_t size() const override { return map_.size(); }
@@ -128,6 +126,14 @@ class HostMapOptimizer final : public MapOptimizer {
 };
 
 }  // namespace
+
+std::vector<unsigned char> prune_flags(const GaussianMap& map, float max_opacity_logit, float max_log_radius) {
+  std::vector<unsigned char> flags(map.size(), 0);
+  for (size_t i = 0; i < map.size(); ++i)
+    flags[i] = map.opacity_logits()[i] < max_opacity_logit || map.log_radii()[i] > max_log_radius ||
+               !std::isfinite(map.means()[3 * i]) || !std::isfinite(map.log_radii()[i]);
+  return flags;
+}
 
 std::unique_ptr<MapOptimizer> make_host_map_optimizer(GaussianMap& map, Rasterizer& rasterizer,
                                                       const RasterSettings& settings,

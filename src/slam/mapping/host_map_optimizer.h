@@ -3,6 +3,7 @@
 // of src/losses and the Adam of src/optim. The reference every device optimizer is tested
 // against, and the one a backend without its own (the CPU backend) uses.
 #include <memory>
+#include <vector>
 
 #include <hierslam/rasterizer.h>
 
@@ -14,5 +15,8 @@ std::unique_ptr<MapOptimizer> make_host_map_optimizer(GaussianMap& map, Rasteriz
                                                       const RasterSettings& settings,
                                                       const MapLossWeights& loss,
                                                       const MapAdamSettings& adam);
+
+/// MapOptimizer::prune's predicate on `map`: a flag per Gaussian, 1 where it is removed.
+std::vector<unsigned char> prune_flags(const GaussianMap& map, float max_opacity_logit, float max_log_radius);
 
 }  // namespace hierslam::slam

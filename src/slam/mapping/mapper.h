@@ -28,6 +28,7 @@ struct MappingStats {
   int iterations = 0;
   bool on_device = false;  // the iterations ran on the rasterizer's device (a device MapOptimizer)
   size_t pruned = 0;
+  size_t in_view = 0, in_map = 0;  // Gaussians optimised (those the window may see), of the map's
   double final_loss = 0;
   double semantic_loss = 0;
   double seconds = 0;
@@ -39,10 +40,13 @@ struct MappingStats {
 /// pruning at the iterations listed in config.prune_iterations.
 /// With `semantics`, each iteration also renders the semantic channels and adds
 /// config.semantic_weight x L_sem on the view's labels (and trains F).
+/// Only the Gaussians some view may see are optimised (window_visibility.h: the others would
+/// not change); `whole_map` optimises all of them instead, the same result at more cost (the
+/// reference of the tests).
 MappingStats optimize_map(GaussianMap& map, const std::vector<WindowView>& window,
                           Rasterizer& rasterizer, const MappingConfig& config,
                           double scene_radius, uint64_t seed, int frame_index,
-                          SemanticTrainer* semantics = nullptr);
+                          SemanticTrainer* semantics = nullptr, bool whole_map = false);
 
 /// The map optimizer of a mapping step: the rasterizer's device optimizer when it has one
 /// (unless HIERSLAM_HOST_LOOPS=1 forces the host loop, host_loops.h), else the host loop
