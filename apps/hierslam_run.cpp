@@ -1,4 +1,4 @@
-// hierslam_run: RGB-D SLAM over a dataset sequence (FORMATS.md). Thin: parses the flags,
+// hierslam_run: RGB-D SLAM over a dataset sequence (docs/formats.md). Thin: parses the flags,
 // opens the dataset and the config, shows progress, and prints the metrics at the end; the
 // run itself is hierslam::run_slam.
 #include <unistd.h>

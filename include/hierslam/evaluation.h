@@ -1,5 +1,5 @@
 #pragma once
-// Evaluation as the papers do it (REFERENCE.md section 5): trajectory error after alignment,
+// Evaluation as the papers do it (docs/method.md): trajectory error after alignment,
 // image metrics on the evaluated frames, and the semantic mIoU. Metres, images in [0, 1].
 // Every function checks its inputs and throws hierslam::Error naming the argument at fault.
 // Results are deterministic (fixed summation order, no dependence on thread count).

@@ -7,7 +7,7 @@
 // The sums are taken in double precision, in a fixed order, so the results do not depend
 // on the number of OpenMP threads. Shapes that do not match throw hierslam::Error.
 //
-// The constants follow the reference (SplaTAM / Hier-SLAM, REFERENCE.md section 1):
+// The constants follow the reference (SplaTAM / Hier-SLAM, docs/method.md):
 //   tracking:  sum over masked pixels of 1.0 * |D - D_gt| + 0.5 * |C - C_gt|
 //   mapping:   1.0 * mean depth L1 (valid depth) + 0.5 * (0.8 * L1 + 0.2 * (1 - SSIM)) colour
 #include <cstddef>

@@ -1,5 +1,5 @@
 #pragma once
-// The map as a PLY file (FORMATS.md `map.ply`): binary little-endian, one vertex per Gaussian
+// The map as a PLY file (docs/formats.md): binary little-endian, one vertex per Gaussian
 // with float properties x y z, f_dc_0..2 = (rgb - 0.5) / 0.28209479, opacity (logit),
 // scale_0..2 (log radius, three times), rot_0..3 = 1 0 0 0, then sem_0 .. sem_{D-1}.
 // 3D Gaussian-splatting viewers read it as it is.

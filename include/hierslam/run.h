@@ -1,5 +1,5 @@
 #pragma once
-// A whole SLAM run over a dataset, with its outputs (FORMATS.md "Outputs of hierslam_run"):
+// A whole SLAM run over a dataset, with its outputs (the README's outputs table):
 // traj_est.txt / traj_gt.txt, metrics.json, map.ply, renders/, trajectory.png, config.json,
 // and checkpoints/ every config.checkpoint_every frames, from which resume continues. While it
 // runs, keyframes beyond mapping.keyframe_memory_mb are spilled to keyframes.bin (removed when
@@ -32,7 +32,7 @@ struct RunOptions {
 };
 
 /// The metrics of a finished run, as written to metrics.json (numbers by key; the keys of
-/// FORMATS.md). Values that do not apply are absent.
+/// the README's outputs table). Values that do not apply are absent.
 struct RunMetrics {
   std::map<std::string, double> values;
   std::vector<double> miou_levels_pct;  ///< with semantics: per level, root side first

@@ -1,5 +1,5 @@
 #pragma once
-// SE(3) maths in the conventions of FORMATS.md:
+// SE(3) maths in the conventions of docs/formats.md:
 //  - the engine holds world-to-camera poses T_cw (4x4, double);
 //  - a twist xi = (rho, phi) has the translation part first;
 //  - an update is a left perturbation: T_cw <- exp(xi^) T_cw.
@@ -24,7 +24,7 @@ Mat4 se3_exp(const Vec6& xi);
 Vec6 se3_log(const Mat4& T);
 /// Inverse of a rigid transform without a general 4x4 inverse.
 Mat4 se3_inverse(const Mat4& T);
-/// exp(xi^) * T, the left update of FORMATS.md.
+/// exp(xi^) * T, the left update of docs/formats.md.
 Mat4 se3_left_update(const Vec6& xi, const Mat4& T);
 /// T with its rotation projected back onto SO(3) (through a normalised quaternion). Products
 /// of poses drift from orthonormal in floating point, and a constant-velocity prediction

@@ -1,5 +1,5 @@
 #pragma once
-// Hierarchical semantics (Hier-SLAM, REFERENCE.md section 1): the class tree and its coding,
+// Hierarchical semantics (Hier-SLAM, docs/method.md): the class tree and its coding,
 // the inter- and cross-level losses with hand-written gradients, the linear head F and its
 // Adam, top-down decoding, per-level ground truth and a colour palette.
 //

@@ -1,6 +1,6 @@
 #pragma once
 // The SLAM loop: track each frame against the map, and every map_every-th frame densify and
-// optimise the map over a window of overlapping keyframes (REFERENCE.md sections 1 and 2).
+// optimise the map over a window of overlapping keyframes (docs/method.md).
 //
 //   SlamConfig config = load_slam_config("configs/replica.json");
 //   SlamSystem slam(config, dataset->intrinsics(), make_cpu_rasterizer(), dataset->size());

@@ -1,6 +1,6 @@
 #pragma once
 // Camera tracking against the map: find the world-to-camera pose of a new RGB-D frame that
-// minimises the masked L1 tracking loss of REFERENCE.md section 1,
+// minimises the masked L1 tracking loss of docs/method.md,
 //   L = sum over pixels with valid depth and silhouette > threshold of
 //       depth_weight * |D - D_obs| + color_weight * sum_c |C_c - C_obs,c|,
 // with the map held fixed. Two optimizers share this interface: Adam on the twist (as the

@@ -1,7 +1,7 @@
 #pragma once
 // Shared by the binding files: numpy <-> hierslam conversions and argument checks.
 //
-// Conventions of the Python side (FORMATS.md "Python"):
+// Conventions of the Python side (docs/formats.md "Python arrays"):
 //  - float arrays may be float32 or float64; they are converted to float32 (C order) once,
 //    and a float32 C-ordered array is not copied by the conversion;
 //  - a wrong shape raises ValueError, a wrong dtype TypeError, both naming the argument;

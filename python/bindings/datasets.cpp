@@ -71,7 +71,7 @@ void init_datasets(py::module_& m) {
   m.def("builtin_replica_classes", &builtin_replica_classes,
         "The generator's built-in Replica-like class list (void + 101 classes).");
 
-  // Class trees (semantics.h): the tree file of FORMATS.md, its codes and the top-down decode.
+  // Class trees (semantics.h): the tree file of docs/formats.md, its codes and the top-down decode.
   py::class_<TreeNode>(m, "TreeNode", "A node of a class tree.")
       .def_readonly("id", &TreeNode::id, "Node id.")
       .def_readonly("name", &TreeNode::name, "Node name.")

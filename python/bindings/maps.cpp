@@ -232,7 +232,7 @@ void init_maps(py::module_& m) {
            "length, semantics uniform in [0, 1). color (H, W, 3), depth (H, W) metres, "
            "camera_to_world (4, 4). Returns the number added.")
       .def("save_ply", [](const PyGaussianMap& h, const std::string& path) { save_map_ply(path, h.map); },
-           py::arg("path"), "Write the map as a 3DGS-compatible binary PLY (FORMATS.md map.ply).")
+           py::arg("path"), "Write the map as a 3DGS-compatible binary PLY (docs/formats.md).")
       .def_static("load_ply", [](const std::string& path) { return PyGaussianMap(load_map_ply(path)); },
                   py::arg("path"), "Read a map written by save_ply (or any 3DGS PLY with isotropic scales).")
       .def("__repr__", [](const PyGaussianMap& h) {

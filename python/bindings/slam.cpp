@@ -351,7 +351,7 @@ void init_slam(py::module_& m) {
            "counts frames stepped since).");
 
   py::class_<RunMetrics>(m, "RunMetrics", "The result of run_slam.")
-      .def_readonly("values", &RunMetrics::values, "metrics.json's numbers by key (FORMATS.md).")
+      .def_readonly("values", &RunMetrics::values, "metrics.json's numbers by key (the README's outputs table).")
       .def_readonly("miou_levels_pct", &RunMetrics::miou_levels_pct, "With semantics: mIoU per level, root side first.")
       .def_readonly("json", &RunMetrics::json, "metrics.json's text.")
       .def_readonly("stopped", &RunMetrics::stopped, "The run stopped early (no metrics computed).")

@@ -1,4 +1,4 @@
-// The map as a binary little-endian PLY in the layout of 3D Gaussian splatting (FORMATS.md).
+// The map as a binary little-endian PLY in the layout of 3D Gaussian splatting (docs/formats.md).
 #include <hierslam/error.h>
 #include <hierslam/map_io.h>
 

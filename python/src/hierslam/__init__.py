@@ -1,5 +1,5 @@
 """hierslam from Python: the C++ engine's rasterizer and gradients, Gaussian maps, dataset
-readers, the synthetic scene and whole SLAM runs (issue 6; FORMATS.md "Python").
+readers, the synthetic scene and whole SLAM runs (docs/formats.md "Python arrays").
 
     import numpy as np, hierslam
     out = hierslam.render(means, log_radii, colors, opacity_logits,

@@ -1,4 +1,4 @@
-"""The tree file of FORMATS.md: writing it from built nodes, reading and checking it.
+"""The tree file of docs/formats.md: writing it from built nodes, reading and checking it.
 
 Nodes are numbered breadth first (level by level, siblings in order), so a
 node's ``index`` is its position among its siblings and ``levels[l]`` is the
