@@ -1,7 +1,7 @@
 #version 450
 // The prune predicate of a mapping step (slam's host map optimizer, MapOptimizer::prune):
 // Gaussian i is removed when its opacity logit is below max_opacity_logit, its log radius
-// above max_log_radius, or its mean's x or its log radius is not finite. Writes keep[i] = 1
+// above max_log_radius, or a coordinate of its mean or its log radius is not finite. Writes keep[i] = 1
 // for the survivors and 0 for the removed, the input of the compaction's scan.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
@@ -26,6 +26,7 @@ void main() {
   if (i >= pc.count) return;
   const float lr = log_radii[i];
   const bool removed = opacity_logits[i] < pc.max_opacity_logit || lr > pc.max_log_radius ||
-                       not_finite(means[3 * i]) || not_finite(lr);
+                       not_finite(means[3 * i]) || not_finite(means[3 * i + 1]) ||
+                       not_finite(means[3 * i + 2]) || not_finite(lr);
   keep[i] = removed ? 0u : 1u;
 }

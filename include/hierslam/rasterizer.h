@@ -155,7 +155,7 @@ class MapOptimizer {
   /// Returns the iteration's loss (MapLossWeights' terms + the semantic loss).
   virtual double iterate(int view, const SemanticLossFn& semantic_loss = {}) = 0;
   /// Removes the Gaussians with opacity logit < max_opacity_logit, log radius >
-  /// max_log_radius, or a mean or log radius that is not finite, with their Adam moments,
+  /// max_log_radius, or a mean (any coordinate) or log radius that is not finite, with their Adam moments,
   /// keeping the order of the others. Returns how many it removed; `removed` (may be null)
   /// gets a flag per Gaussian before the prune, 1 where it was removed.
   virtual size_t prune(float max_opacity_logit, float max_log_radius,

@@ -1,13 +1,9 @@
 #include "slam/host_loops.h"
 
-#include <cstdlib>
-#include <cstring>
+#include "core/environment.h"
 
 namespace hierslam::slam {
 
-bool host_loops_forced() {
-  const char* v = std::getenv("HIERSLAM_HOST_LOOPS");
-  return v && *v && std::strcmp(v, "0") != 0;
-}
+bool host_loops_forced() { return env::flag("HIERSLAM_HOST_LOOPS"); }
 
 }  // namespace hierslam::slam

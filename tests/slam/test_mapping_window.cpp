@@ -4,12 +4,14 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
 
 #include <hierslam/rasterizer.h>
 #include <hierslam/se3.h>
 
+#include "slam/mapping/host_map_optimizer.h"
 #include "slam/mapping/mapper.h"
 #include "slam/mapping/window_visibility.h"
 #include "slam_scene.h"
@@ -115,6 +117,16 @@ TEST(MappingWindow, NoGaussianARasterizerRendersIsLeftOut) {
   EXPECT_GT(rendered, 300u);
   EXPECT_LT(flagged, map.size() * 3 / 4) << "the test is conservative to the point of keeping everything";
   EXPECT_LT(double(flagged), 1.5 * double(rendered)) << "far more flagged than rendered";
+}
+
+TEST(MappingWindow, ThePrunePredicateTakesEveryCoordinateOfTheMean) {
+  GaussianMap map(0);
+  const float color[3] = {0.5f, 0.5f, 0.5f};
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+  const float means[5][3] = {{0, 0, 1}, {nan, 0, 1}, {0, nan, 1}, {0, 0, inf}, {0, 0, 1}};
+  for (const auto& m : means) map.add(m, -3.f, color, 0.f);
+  map.log_radii()[4] = nan;
+  EXPECT_EQ(slam::prune_flags(map, -10.f, 10.f), (std::vector<unsigned char>{0, 1, 1, 1, 1}));
 }
 
 }  // namespace

@@ -64,6 +64,7 @@ GaussianMap map_to_optimise(const SynthScene& scene, int semantic_dims) {
     if (i % 97 == 5) logit = -9.f;                 // opacity 1e-4 < 0.005
     if (i % 131 == 7) log_r = std::log(5.f);       // radius 5 m > 0.1 x 2 m
     if (i == 333) mean[0] = std::numeric_limits<float>::quiet_NaN();
+    if (i == 334) mean[2] = std::numeric_limits<float>::infinity();
     map.add(mean, log_r, &seeded.colors()[3 * i], logit, emb.data());
   }
   return map;

@@ -1,6 +1,7 @@
 // The float blends run the row-vectorized kernels of blend_rows.h, compiled once per
 // instruction set; this file picks one at run time.
 #include "raster/cpu/blend_dispatch.h"
+#include "core/environment.h"
 
 #include <cstdlib>
 
@@ -59,9 +60,9 @@ const Variant* find(const std::string& name) {
 
 const Variant*& current() {
   static const Variant* chosen = [] {
-    if (const char* env = std::getenv("HIERSLAM_SIMD"); env && *env) {
-      if (const Variant* v = find(env)) return v;
-      throw Error(std::string("HIERSLAM_SIMD=") + env + ": not available on this processor");
+    if (const std::string asked = env::text("HIERSLAM_SIMD"); !asked.empty()) {
+      if (const Variant* v = find(asked)) return v;
+      throw Error("HIERSLAM_SIMD=" + asked + ": not available on this processor");
     }
     for (const Variant& v : variants())
       if (supported(v.name)) return &v;

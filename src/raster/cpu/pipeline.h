@@ -11,7 +11,9 @@
 //
 // The shaders of the Vulkan backend have the same stages and buffers. Every stage is a
 // template over the scalar type: float is the engine, double serves the finite-difference
-// tests (same code, so what the tests prove holds for the float path).
+// tests. Projection, binning and project_backward are the same code for both, so what the
+// tests prove holds for the float path; the float blends are the row-vectorised kernels of
+// blend_rows.h (below), tested against the double templates in every SIMD variant.
 #include <cstdint>
 #include <vector>
 

@@ -10,8 +10,10 @@
 
 #include <hierslam/error.h>
 
+#include "core/environment.h"
 #include "raster/cpu/pipeline.h"
 #include "raster/input_checks.h"
+#include "raster/vulkan/device_quirks.h"
 
 namespace hierslam::vk {
 namespace {
@@ -21,10 +23,6 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-bool env_flag(const char* name) {
-  const char* v = std::getenv(name);
-  return v && *v && std::strcmp(v, "0") != 0;
-}
 
 
 // Uploads a gradient image (if any) and says whether there was one.
@@ -64,18 +62,18 @@ struct PoseReducePush {
 // 64 subgroups of a 256-invocation workgroup (blend_backward.comp HS_MAX_SUBGROUPS).
 constexpr uint32_t kMinRecordSubgroup = HS_TILE_PIXELS / 64;
 
-// llvmpipe (lavapipe) silently ends every loop of a shader invocation once all its loops
-// together have run 65535 iterations (LP_MAX_TGSI_LOOP_ITERATIONS). The backward blend then
-// handles each tile's list in windows of keys, one dispatch each, so that an invocation stays
-// far below that: about 2 loop iterations per key plus 2 per semantic channel (the constant
-// loops are unrolled). GPUs have no such limit: one window. HIERSLAM_VULKAN_PASS_KEYS forces a
-// window size (tests use it to cover several passes on any device).
+// On a device that limits loops (device_quirks.h) the backward blend handles each tile's list
+// in windows of keys, one dispatch each, so that an invocation stays far below the limit:
+// about 2 loop iterations per key plus 2 per semantic channel (the constant loops are
+// unrolled), within a budget of under half the limit. Other devices: one window.
+constexpr size_t kBackwardLoopBudget = 30000;
+static_assert(kBackwardLoopBudget < quirks::kLavapipeLoopLimit / 2);
+
 uint32_t keys_per_pass(const DeviceInfo& info, int grad_dims, bool records, size_t RW) {
-  if (const char* v = std::getenv("HIERSLAM_VULKAN_PASS_KEYS"))
-    if (std::atol(v) > 0) return uint32_t(std::atol(v));
-  if (info.type != "cpu") return 0xffffffffu;
+  if (const uint32_t forced = quirks::forced_keys_per_pass()) return forced;
+  if (!quirks::limits_loops(info)) return 0xffffffffu;
   const size_t per_key = 4 + 2 * size_t(grad_dims) + (records ? (RW + 15) / 16 + 1 : 0);
-  return uint32_t(std::max<size_t>(64, 30000 / per_key));
+  return uint32_t(std::max<size_t>(64, kBackwardLoopBudget / per_key));
 }
 
 }  // namespace
@@ -121,8 +119,8 @@ void BackwardPass::record_blend(Batch& b, VulkanState& s, const DeviceGradInput&
   // (cpu::render_backward), the stages then see a map without embeddings (records of 10
   // values) and the semantic gradient stays empty.
   const int D = s.semantics_rendered ? s.D : 0;
-  const bool deterministic = settings.deterministic || env_flag("HIERSLAM_VULKAN_DETERMINISTIC");
-  const bool cas = !ctx_->info().float_atomic_add || env_flag("HIERSLAM_VULKAN_NO_FLOAT_ATOMICS");
+  const bool deterministic = settings.deterministic || env::flag("HIERSLAM_VULKAN_DETERMINISTIC");
+  const bool cas = !ctx_->info().float_atomic_add || env::flag("HIERSLAM_VULKAN_NO_FLOAT_ATOMICS");
   if (deterministic && ctx_->info().subgroup_size && ctx_->info().subgroup_size < kMinRecordSubgroup)
     throw Error("vulkan backward: deterministic mode needs subgroups of at least " +
                 std::to_string(kMinRecordSubgroup) + " invocations; '" + ctx_->info().name +

@@ -1,5 +1,6 @@
 // Instance, device selection, logical device with one compute queue.
 #include "raster/vulkan/context.h"
+#include "core/environment.h"
 
 #include <algorithm>
 #include <cctype>
@@ -104,7 +105,7 @@ std::shared_ptr<Context> Context::create(const std::string& selector_arg) {
   if (!instance) throw Error("vulkan: " + why);
   std::string selector = selector_arg;
   if (selector.empty())
-    if (const char* env = std::getenv("HIERSLAM_VULKAN_DEVICE")) selector = env;
+    selector = env::text("HIERSLAM_VULKAN_DEVICE");
 
   const auto devices = physical_devices(instance);
   const auto names = list_devices();
@@ -182,10 +183,8 @@ std::shared_ptr<Context> Context::create(const std::string& selector_arg) {
   }
   // Only the feature we use is enabled.
   const bool float_add = has_atomic_float_ext && atomic_float.shaderBufferFloat32AtomicAdd;
-  const char* env_cas = std::getenv("HIERSLAM_VULKAN_NO_FLOAT_ATOMICS");
-  info.float_atomic_add = float_add && !(env_cas && *env_cas && std::strcmp(env_cas, "0") != 0);
-  const char* env_staging = std::getenv("HIERSLAM_VULKAN_FORCE_STAGING");
-  info.force_staging = env_staging && *env_staging && std::strcmp(env_staging, "0") != 0;
+  info.float_atomic_add = float_add && !env::flag("HIERSLAM_VULKAN_NO_FLOAT_ATOMICS");
+  info.force_staging = env::flag("HIERSLAM_VULKAN_FORCE_STAGING");
 
   uint32_t n_fam = 0;
   vkGetPhysicalDeviceQueueFamilyProperties(pd, &n_fam, nullptr);

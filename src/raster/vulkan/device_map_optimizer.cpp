@@ -10,6 +10,7 @@
 #include "raster/input_checks.h"
 #include "raster/vulkan/compaction.h"
 #include "raster/vulkan/device_adam.h"
+#include "raster/vulkan/device_quirks.h"
 #include "raster/vulkan/mapping_loss.h"
 #include "raster/vulkan/semantic_loss.h"
 
@@ -81,7 +82,7 @@ class DeviceMapOptimizer final : public MapOptimizer {
   // there, where the host loss takes milliseconds and the round trip is a copy in the same
   // memory. GPUs run them.
   bool computes_semantic_loss() const override {
-    return !(ctx_->info().type == "cpu" && map_->semantic_dims() > SemanticLoss::kMaxRegisterDims);
+    return !(quirks::limits_loops(ctx_->info()) && map_->semantic_dims() > SemanticLoss::kMaxRegisterDims);
   }
 
   void set_semantic_loss(const SemanticLossTables& tables) override {

@@ -13,6 +13,7 @@
 
 #include "raster/input_checks.h"
 #include "raster/raster_constants.h"
+#include "raster/vulkan/device_quirks.h"
 
 namespace hierslam::vk {
 namespace {
@@ -44,16 +45,15 @@ CameraPush camera_push(const Camera& camera, const RasterSettings& settings) {
 }
 
 uint32_t ForwardPass::blend_window(int render_dims) const {
-  // Lavapipe ends an invocation's loops after 65535 iterations in all. Measured: about 2 per
-  // key of the list (the key loop and the batch loop), and per blended key (at most
-  // ln(1e-4) / ln(1 - 1/255) = 2344 per pixel) about 2 (D / 4 + 3) for the semantic channels.
-  // Other devices blend every list in one dispatch.
-  if (const char* env = std::getenv("HIERSLAM_VULKAN_PASS_KEYS")) {
-    const long n = std::strtol(env, nullptr, 10);
-    if (n > 0) return uint32_t(n);
-  }
-  if (ctx_->info().type != "cpu") return std::numeric_limits<uint32_t>::max();
-  const long budget = 60000 - (render_dims ? 2 * 2344L * (render_dims / 4 + 3) : 0);
+  // On a device that limits loops (device_quirks.h), measured: about 2 loop iterations per key
+  // of the list (the key loop and the batch loop), and per blended key (at most
+  // ln(1e-4) / ln(1 - 1/255) = 2344 per pixel) about 2 (D / 4 + 3) for the semantic channels,
+  // within a budget a little under the limit. Other devices blend every list in one dispatch.
+  constexpr long kForwardLoopBudget = 60000;
+  static_assert(kForwardLoopBudget < long(quirks::kLavapipeLoopLimit));
+  if (const uint32_t forced = quirks::forced_keys_per_pass()) return forced;
+  if (!quirks::limits_loops(ctx_->info())) return std::numeric_limits<uint32_t>::max();
+  const long budget = kForwardLoopBudget - (render_dims ? 2 * 2344L * (render_dims / 4 + 3) : 0);
   return uint32_t(std::max(1024L, budget / 2));
 }
 

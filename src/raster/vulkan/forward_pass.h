@@ -2,7 +2,7 @@
 // The forward stages on the device (pipeline.h's order): project_gaussians -> scan -> emit_keys
 // -> radix sort -> tile_ranges -> blend_forward, then the images back to the host.
 //
-// Three submissions: (1) project, (2) the scan, after which the host reads the key count K
+// Four submissions: (1) project, (2) the scan, after which the host reads the key count K
 // (it sizes the key buffers and is RasterStats::intersections), (3) keys, sort and ranges,
 // (4) the blend (one dispatch, or on lavapipe one per window of keys of the longest tile list).
 // Their wall times are the stage times of RasterStats.

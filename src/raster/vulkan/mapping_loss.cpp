@@ -14,7 +14,7 @@ constexpr int kRadius = 5;        // HS_ML_RADIUS: 11 taps, as losses_detail::kS
 constexpr double kSigma = 1.5;    // losses_detail::kSsimSigma
 constexpr uint32_t kReduceGroup = 256;
 // mapping_loss_reduce's strided loop runs groups / 256 iterations per invocation: keep it far
-// below lavapipe's 65535 (this is 2^20 tiles, 268 M pixels).
+// below quirks::kLavapipeLoopLimit (device_quirks.h; this is 2^20 tiles, 268 M pixels).
 constexpr uint64_t kMaxTiles = uint64_t(kReduceGroup) * 4096;
 
 // shaders/mapping_loss_forward.comp's push constants.

@@ -1,6 +1,7 @@
 // The hierarchical semantic loss on the device (see semantic_loss.h and
 // shaders/semantic_loss*.comp).
 #include "raster/vulkan/semantic_loss.h"
+#include "raster/vulkan/device_quirks.h"
 
 #include <algorithm>
 #include <initializer_list>
@@ -35,9 +36,10 @@ constexpr uint64_t kMinChunks = 64;
 // Scratch for the head gradient's partial sums; more chunks than fit take several dispatches.
 constexpr uint64_t kHeadScratchBytes = 64ull << 20;
 constexpr uint64_t kMaxSlots = 4096;
-// Devices of type "cpu": the largest estimated loop count accepted per invocation ("well
-// under" lavapipe's 65535).
+// Devices that limit loops (device_quirks.h): the largest estimated loop count accepted per
+// invocation, well under the limit.
 constexpr uint64_t kLoopBudget = 48000;
+static_assert(kLoopBudget < quirks::kLavapipeLoopLimit);
 
 uint64_t ceil_div(uint64_t a, uint64_t b) { return (a + b - 1) / b; }
 
@@ -143,7 +145,7 @@ SemanticLoss::SemanticLoss(std::shared_ptr<Context> ctx, const SemanticLossTable
 }
 
 void SemanticLoss::check_loops(const char* kernel, uint64_t loops, uint64_t pixels) const {
-  if (ctx_->info().type != "cpu" || loops <= kLoopBudget) return;
+  if (!quirks::limits_loops(ctx_->info()) || loops <= kLoopBudget) return;
   throw Error(std::string("SemanticLoss: ") + kernel + " would run about " + std::to_string(loops) +
               " loop iterations per invocation for " + sizes(tables_) +
               (pixels ? ", " + std::to_string(pixels) + " pixels" : std::string()) + " on '" + ctx_->info().name +

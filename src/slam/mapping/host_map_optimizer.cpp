@@ -131,7 +131,8 @@ std::vector<unsigned char> prune_flags(const GaussianMap& map, float max_opacity
   std::vector<unsigned char> flags(map.size(), 0);
   for (size_t i = 0; i < map.size(); ++i)
     flags[i] = map.opacity_logits()[i] < max_opacity_logit || map.log_radii()[i] > max_log_radius ||
-               !std::isfinite(map.means()[3 * i]) || !std::isfinite(map.log_radii()[i]);
+               !std::isfinite(map.means()[3 * i]) || !std::isfinite(map.means()[3 * i + 1]) ||
+               !std::isfinite(map.means()[3 * i + 2]) || !std::isfinite(map.log_radii()[i]);
   return flags;
 }
 
