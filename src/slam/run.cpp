@@ -114,244 +114,215 @@ void warn_unknown_labels(const Frame& frame, const ClassTree& tree, std::set<int
       tree.name() + "': their pixels carry no semantic loss");
 }
 
-}  // namespace
+using Say = std::function<void(const std::string&)>;
 
-RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunOptions& options) {
-  const auto say = [&](const std::string& m) {
-    if (options.on_message) options.on_message(m);
-  };
-  const fs::path out(options.out_dir);
-  const fs::path checkpoint = out / "checkpoints" / "latest.bin";
-  const fs::path totals_file = out / "checkpoints" / "latest.json";
-  const size_t N = dataset.size();
-  if (N == 0) throw Error(dataset.path() + ": the sequence has no frames");
+// The semantic mode of `options` switched on in `slam`; returns the tree of --tree, whose
+// levels are where both modes are scored per level (flat mode maps its predicted classes up
+// the tree; hier mode decodes each level's nodes), or nothing without semantics.
+std::optional<ClassTree> enable_semantics(SlamSystem& slam, const Dataset& dataset, const RunOptions& options,
+                                          const Say& say) {
+  if (options.semantic_mode == "none") return std::nullopt;
+  if (options.semantic_mode != "flat" && options.semantic_mode != "hier")
+    throw Error("semantic mode '" + options.semantic_mode + "' (choose none, flat or hier)");
+  if (!dataset.has_labels())
+    throw Error(dataset.path() + ": semantic mode " + options.semantic_mode +
+                " needs label images, and this sequence has none");
+  const ClassTree tree = ClassTree::load(options.tree_path);
+  slam.enable_semantics(options.semantic_mode == "flat" ? ClassTree::flat(tree.class_list(), tree.name() + "-flat")
+                                                        : tree);
+  say("semantics: " + options.semantic_mode + ", " + std::to_string(slam.semantics()->tree().dims()) +
+      " channels, " + std::to_string(slam.semantics()->tree().classes().size()) + " classes, tree " +
+      options.tree_path);
+  return tree;
+}
 
-  // The backend by name (raster/factory.cpp); "auto" says why it fell back to the CPU.
-  std::string backend_note;
-  std::unique_ptr<Rasterizer> rasterizer = make_rasterizer(options.backend, &backend_note);
-  if (!backend_note.empty()) say(backend_note);
-  SlamSystem slam(config, dataset.intrinsics(), std::move(rasterizer), N);
-  // Keyframes beyond mapping.keyframe_memory_mb: scratch in the run folder, removed at the end
-  // (the checkpoints hold every keyframe).
-  slam.set_keyframe_spill_file((out / "keyframes.bin").string());
-  const bool semantic = options.semantic_mode != "none";
-  // The tree of --tree: its levels are where both modes are scored per level (flat mode maps
-  // its predicted classes up the tree; hier mode decodes each level's nodes).
-  std::optional<ClassTree> level_tree;
-  if (semantic) {
-    if (options.semantic_mode != "flat" && options.semantic_mode != "hier")
-      throw Error("semantic mode '" + options.semantic_mode + "' (choose none, flat or hier)");
-    if (!dataset.has_labels())
-      throw Error(dataset.path() + ": semantic mode " + options.semantic_mode +
-                  " needs label images, and this sequence has none");
-    const ClassTree tree = ClassTree::load(options.tree_path);
-    level_tree = tree;
-    slam.enable_semantics(options.semantic_mode == "flat" ? ClassTree::flat(tree.class_list(), tree.name() + "-flat")
-                                                          : tree);
-    say("semantics: " + options.semantic_mode + ", " + std::to_string(slam.semantics()->tree().dims()) +
-        " channels, " + std::to_string(slam.semantics()->tree().classes().size()) + " classes, tree " +
-        options.tree_path);
-  }
+// The checkpoint loaded into `slam`, and the timings saved beside it.
+Totals resume_from(SlamSystem& slam, const fs::path& checkpoint, const fs::path& totals_file, const Say& say) {
+  if (!fs::exists(checkpoint)) throw Error(checkpoint.string() + ": no checkpoint to resume from");
+  slam.load_checkpoint(checkpoint.string());
   Totals totals;
-  if (options.resume) {
-    if (!fs::exists(checkpoint))
-      throw Error(checkpoint.string() + ": no checkpoint to resume from");
-    slam.load_checkpoint(checkpoint.string());
-    std::ifstream tj(totals_file);
-    if (tj) {
-      const nlohmann::json j = nlohmann::json::parse(tj, nullptr, false);
-      if (j.is_discarded() || !j.is_object())
-        throw Error(totals_file.string() + ": not valid JSON (the timings saved beside the checkpoint); "
-                    "delete it to resume without the first part's timings");
-      try {
-        totals = totals_from(j);
-      } catch (const nlohmann::json::exception& e) {
-        throw Error(totals_file.string() + ": a timing is not a number (" + e.what() + ")");
-      }
-    } else {
-      say(totals_file.string() + " is missing: the timings in metrics.json will cover only the "
-          "frames run from now on");
-    }
-    say("resumed at frame " + std::to_string(slam.frames_processed()) + " from " + checkpoint.string());
-  }
-  // Folders only once the inputs passed their checks: a refused run leaves nothing behind.
-  fs::create_directories(out / "checkpoints");
-  fs::create_directories(out / "renders");
-  if (!options.resume) write_text(out / "config.json", slam_config_to_json(config) + "\n");
-
-  const auto write_checkpoint = [&] {
-    slam.save_checkpoint(checkpoint.string());
-    write_text(totals_file, totals_json(totals).dump(2));
-    write_tum_trajectory((out / "traj_est.txt").string(), stamped(slam.trajectory(), dataset));
-  };
-
-  RunMetrics metrics;
-  std::set<int> unknown_labels;  // label ids not in the tree, said once each
-  for (size_t i = slam.frames_processed(); i < N; ++i) {
-    if (options.should_stop && options.should_stop()) {
-      write_checkpoint();
-      say("stopped at frame " + std::to_string(i) + ": checkpoint written, resume with --resume " +
-          out.string());
-      metrics.stopped = true;
-      metrics.frames_done = i;
-      return metrics;
-    }
-    const auto t0 = Clock::now();
-    const Frame frame = dataset.load(i);
-    if (level_tree) warn_unknown_labels(frame, *level_tree, unknown_labels, say);
-    FrameReport report;
+  std::ifstream tj(totals_file);
+  if (tj) {
+    const nlohmann::json j = nlohmann::json::parse(tj, nullptr, false);
+    if (j.is_discarded() || !j.is_object())
+      throw Error(totals_file.string() + ": not valid JSON (the timings saved beside the checkpoint); "
+                  "delete it to resume without the first part's timings");
     try {
-      report = slam.process(frame);
-    } catch (const Interrupted&) {
-      // process() undid the unfinished frame: the checkpoint holds frames 0 .. i - 1.
-      write_checkpoint();
-      say("interrupted in frame " + std::to_string(i) + ": checkpoint of the " + std::to_string(i) +
-          " completed frames written, resume with --resume " + out.string());
-      metrics.stopped = true;
-      metrics.frames_done = i;
-      return metrics;
+      totals = totals_from(j);
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(totals_file.string() + ": a timing is not a number (" + e.what() + ")");
     }
-    totals.wall_seconds += seconds_since(t0);
-    if (report.tracked) {
-      totals.tracking_seconds += report.tracking.seconds;
-      totals.tracking_iterations += report.tracking.iterations;
-      totals.tracking_renders += report.tracking.renders;
-      totals.tracked_frames += 1;
-      if (report.tracking.failed) {
-        totals.failures += 1;
-        say("frame " + std::to_string(i) + ": tracking failed: " + report.tracking.failure);
-      }
-    }
-    totals.mapping_seconds += report.mapping_seconds;
-    totals.mapping_iterations += report.mapping_iterations;
-    totals.mapping_in_view += double(report.gaussians_in_view);
-    totals.mapping_in_map += double(report.gaussians_in_map);
-    if (options.on_frame) options.on_frame(report, i + 1, N);
-    if (config.checkpoint_every > 0 && (i + 1) % size_t(config.checkpoint_every) == 0 && i + 1 < N)
-      write_checkpoint();
+  } else {
+    say(totals_file.string() + " is missing: the timings in metrics.json will cover only the "
+        "frames run from now on");
   }
-  metrics.frames_done = N;
-  write_checkpoint();
+  say("resumed at frame " + std::to_string(slam.frames_processed()) + " from " + checkpoint.string());
+  return totals;
+}
 
-  // ---- evaluation on the reference schedule, from the final map at the estimated poses ----
-  say("evaluating");
-  const GaussianMap& map = slam.map();
-  const auto& est = slam.trajectory();
+// One frame's report added to the run's totals.
+void add_frame(Totals& totals, const FrameReport& report, const Say& say) {
+  if (report.tracked) {
+    totals.tracking_seconds += report.tracking.seconds;
+    totals.tracking_iterations += report.tracking.iterations;
+    totals.tracking_renders += report.tracking.renders;
+    totals.tracked_frames += 1;
+    if (report.tracking.failed) {
+      totals.failures += 1;
+      say("frame " + std::to_string(report.index) + ": tracking failed: " + report.tracking.failure);
+    }
+  }
+  totals.mapping_seconds += report.mapping_seconds;
+  totals.mapping_iterations += report.mapping_iterations;
+  totals.mapping_in_view += double(report.gaussians_in_view);
+  totals.mapping_in_map += double(report.gaussians_in_map);
+}
+
+// The estimated and ground-truth camera-to-world poses of every frame.
+struct Trajectories {
   std::vector<Mat4> est_c2w, gt_c2w;
   std::vector<bool> gt_valid;
   std::vector<StampedPose> gt_stamped;
-  float max_depth = 0.f;
-  std::vector<double> psnrs, ssims, msssims, depth_l1s, render_ms;
-  size_t eval_skipped = 0;
-  RasterSettings plain;
-  plain.render_semantics = semantic;
-  const SemanticTrainer* sem = slam.semantics();
-  const int levels = sem ? int(level_tree->levels().size()) : 0;
-  const bool flat_mode = options.semantic_mode == "flat";
-  std::vector<double> miou_frames;
-  std::vector<std::vector<double>> miou_level_frames(levels);
-  // The outputs that need no images first (ground truth, map): a frame that fails to load
-  // below cannot take them with it.
-  for (size_t i = 0; i < N; ++i) {
+  bool any_gt = false;
+};
+
+Trajectories trajectories(const SlamSystem& slam, const Dataset& dataset) {
+  Trajectories t;
+  const auto& est = slam.trajectory();
+  for (size_t i = 0; i < dataset.size(); ++i) {
     const std::optional<Mat4> gt = dataset.ground_truth(i);
-    est_c2w.push_back(se3_inverse(est[i]));
-    gt_valid.push_back(bool(gt));
-    gt_c2w.push_back(gt.value_or(Mat4::Identity()));
-    if (gt) gt_stamped.push_back({dataset.timestamp(i), *gt});
+    t.est_c2w.push_back(se3_inverse(est[i]));
+    t.gt_valid.push_back(bool(gt));
+    t.gt_c2w.push_back(gt.value_or(Mat4::Identity()));
+    if (gt) t.gt_stamped.push_back({dataset.timestamp(i), *gt});
   }
-  const bool any_gt = std::count(gt_valid.begin(), gt_valid.end(), true) > 0;
-  if (any_gt) write_tum_trajectory((out / "traj_gt.txt").string(), gt_stamped);
-  save_map_ply((out / "map.ply").string(), map);
-  for (size_t i = 0; i < N; ++i) {
+  t.any_gt = !t.gt_stamped.empty();
+  return t;
+}
+
+// The scores of the evaluated frames.
+struct Evaluation {
+  std::vector<double> psnr, ssim, ms_ssim, depth_l1, render_ms, miou;
+  std::vector<std::vector<double>> miou_levels;  // [level][frame]
+  size_t skipped = 0;
+  bool interrupted = false;
+};
+
+// The semantic scores of one evaluated frame, and its panel (labels, prediction, each level).
+void score_semantics(const Frame& f, const RenderResult& r, const SemanticTrainer& sem, const ClassTree& level_tree,
+                     bool flat_mode, const fs::path& panel_file, Evaluation& e) {
+  const int levels = int(level_tree.levels().size());
+  const ImageI32 predicted = predict_classes(sem.tree(), sem.head(), r.semantics);
+  e.miou.push_back(frame_miou(f.labels, predicted));
+  std::vector<ImageI32> nodes;
+  if (flat_mode)
+    for (int l = 0; l < levels; ++l) nodes.push_back(level_tree.level_labels(predicted, l));
+  else
+    nodes = predict_levels(sem.tree(), r.semantics);
+  std::vector<ImageF> panel{colorize(f.labels), colorize(predicted)};
+  std::vector<std::string> labels{"labels", "prediction"};
+  for (int l = 0; l < levels; ++l) {
+    e.miou_levels[size_t(l)].push_back(frame_miou(level_tree.level_labels(f.labels, l), nodes[size_t(l)]));
+    panel.push_back(colorize(nodes[size_t(l)]));
+    labels.push_back("level " + std::to_string(l));
+  }
+  save_panel_png(panel_file.string(), panel, labels);
+}
+
+std::string frame_file(const char* pattern, size_t i) {
+  char name[64];
+  std::snprintf(name, sizeof name, pattern, i);
+  return name;
+}
+
+// The evaluation on the reference schedule, from the final map at the estimated poses, with a
+// panel per evaluated frame. Stops (interrupted = true) on Ctrl-C.
+Evaluation evaluate(SlamSystem& slam, const Dataset& dataset, const SlamConfig& config, const RunOptions& options,
+                    const std::optional<ClassTree>& level_tree, const fs::path& out, const Say& say) {
+  Evaluation e;
+  const GaussianMap& map = slam.map();
+  const auto& est = slam.trajectory();
+  RasterSettings plain;
+  plain.render_semantics = options.semantic_mode != "none";
+  const SemanticTrainer* sem = slam.semantics();
+  if (sem) e.miou_levels.resize(level_tree->levels().size());
+  for (size_t i = 0; i < dataset.size(); ++i) {
     if (!is_eval_frame(i, size_t(config.eval_every))) continue;
     if (interrupt_requested()) {
-      // Every frame is done and checkpointed; --resume evaluates again from the checkpoint.
-      say("interrupted during evaluation: the checkpoint holds all " + std::to_string(N) +
-          " frames, --resume " + out.string() + " evaluates them");
-      metrics.stopped = true;
-      metrics.frames_done = N;
-      return metrics;
+      e.interrupted = true;
+      return e;
     }
     const Frame f = dataset.load(i);
-    for (float d : f.depth.data) max_depth = std::max(max_depth, d);
-    const Camera cam{f.intrinsics, est[i]};
     const auto t0 = Clock::now();
-    const RenderResult r = slam.rasterizer().forward(map, cam, plain);
-    render_ms.push_back(seconds_since(t0) * 1000);
+    const RenderResult r = slam.rasterizer().forward(map, Camera{f.intrinsics, est[i]}, plain);
+    e.render_ms.push_back(seconds_since(t0) * 1000);
     // A frame without valid depth, or whose render misses all of it, has no score; skipping
     // it (and saying so) keeps the run's results instead of losing them to one frame.
     if (const std::string why = unscorable_reason(r.depth, f.depth); !why.empty()) {
       say("evaluation: frame " + std::to_string(i) + " skipped: " + why);
-      ++eval_skipped;
+      ++e.skipped;
       continue;
     }
     ImageF rendered = r.color, observed = f.color;
     zero_invalid_depth(rendered, f.depth);
     zero_invalid_depth(observed, f.depth);
-    psnrs.push_back(std::min(100.0, psnr(rendered, observed)));  // identical images: 100 dB
-    ssims.push_back(ssim(rendered, observed));
-    msssims.push_back(ms_ssim(rendered, observed));
-    depth_l1s.push_back(depth_l1(r.depth, f.depth));
-    if (sem && !f.labels.empty()) {
-      const ClassTree& tree = sem->tree();
-      const ImageI32 predicted = predict_classes(tree, sem->head(), r.semantics);
-      miou_frames.push_back(frame_miou(f.labels, predicted));
-      std::vector<ImageI32> nodes;
-      if (flat_mode)
-        for (int l = 0; l < levels; ++l) nodes.push_back(level_tree->level_labels(predicted, l));
-      else
-        nodes = predict_levels(tree, r.semantics);
-      std::vector<ImageF> panel{colorize(f.labels), colorize(predicted)};
-      std::vector<std::string> labels{"labels", "prediction"};
-      for (int l = 0; l < levels; ++l) {
-        miou_level_frames[l].push_back(frame_miou(level_tree->level_labels(f.labels, l), nodes[l]));
-        panel.push_back(colorize(nodes[l]));
-        labels.push_back("level " + std::to_string(l));
-      }
-      char sname[64];
-      std::snprintf(sname, sizeof sname, "frame%06zu_semantic.png", i);
-      save_panel_png((out / "renders" / sname).string(), panel, labels);
-    }
-    char name[64];
-    std::snprintf(name, sizeof name, "frame%06zu.png", i);
-    save_panel_png((out / "renders" / name).string(),
+    e.psnr.push_back(std::min(100.0, psnr(rendered, observed)));  // identical images: 100 dB
+    e.ssim.push_back(ssim(rendered, observed));
+    e.ms_ssim.push_back(ms_ssim(rendered, observed));
+    e.depth_l1.push_back(depth_l1(r.depth, f.depth));
+    if (sem && !f.labels.empty())
+      score_semantics(f, r, *sem, *level_tree, options.semantic_mode == "flat",
+                      out / "renders" / frame_file("frame%06zu_semantic.png", i), e);
+    // Both depths on the frame's own scale (its largest observed depth), so that a panel's
+    // colours do not depend on the frames evaluated before it.
+    float max_depth = 0.f;
+    for (float d : f.depth.data) max_depth = std::max(max_depth, d);
+    save_panel_png((out / "renders" / frame_file("frame%06zu.png", i)).string(),
                    {f.color, r.color, colorize_depth(f.depth, max_depth), colorize_depth(r.depth, max_depth)},
                    {"input " + std::to_string(i), "render", "input depth", "render depth"});
   }
-  double render_fps_semantic = 0;
-  if (map.semantic_dims() > 0) {
-    RasterSettings sem;
-    sem.render_semantics = true;
-    std::vector<double> ms;
-    for (size_t k = 0; k < std::min<size_t>(5, N); ++k) {
-      const auto t0 = Clock::now();
-      slam.rasterizer().forward(map, Camera{dataset.intrinsics(), est[k]}, sem);
-      ms.push_back(seconds_since(t0) * 1000);
-    }
-    render_fps_semantic = 1000.0 / median(ms);
-  }
+  return e;
+}
 
-  const auto mean = [](const std::vector<double>& v) {
-    double s = 0;
-    for (double x : v) s += x;
-    return v.empty() ? 0.0 : s / double(v.size());
-  };
+// Render speed with the semantic channels, over the first five poses.
+double semantic_render_fps(SlamSystem& slam, const Dataset& dataset) {
+  RasterSettings with_semantics;
+  with_semantics.render_semantics = true;
+  std::vector<double> ms;
+  for (size_t k = 0; k < std::min<size_t>(5, dataset.size()); ++k) {
+    const auto t0 = Clock::now();
+    slam.rasterizer().forward(slam.map(), Camera{dataset.intrinsics(), slam.trajectory()[k]}, with_semantics);
+    ms.push_back(seconds_since(t0) * 1000);
+  }
+  return 1000.0 / median(ms);
+}
+
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / double(v.size());
+}
+
+// metrics.json's numbers (the README's outputs table).
+void fill_metrics(RunMetrics& metrics, const SlamSystem& slam, const Trajectories& t, const Evaluation& e,
+                  const Totals& totals, size_t N, const fs::path& out) {
+  const GaussianMap& map = slam.map();
   auto& m = metrics.values;
   m["frames"] = double(N);
-  if (any_gt) {
-    const AteResult ate = compute_ate(est_c2w, gt_c2w, gt_valid);
+  if (t.any_gt) {
+    const AteResult ate = compute_ate(t.est_c2w, t.gt_c2w, t.gt_valid);
     m["ate_rmse_cm"] = ate.rmse * 100;
     m["ate_mean_cm"] = ate.mean * 100;
     m["ate_max_cm"] = ate.max * 100;
   }
-  if (!psnrs.empty()) {  // absent, not 0, when every evaluated frame was skipped
-    m["psnr_db"] = mean(psnrs);
-    m["ssim"] = mean(ssims);
-    m["ms_ssim"] = mean(msssims);
-    m["depth_l1_cm"] = mean(depth_l1s) * 100;
+  if (!e.psnr.empty()) {  // absent, not 0, when every evaluated frame was skipped
+    m["psnr_db"] = mean(e.psnr);
+    m["ssim"] = mean(e.ssim);
+    m["ms_ssim"] = mean(e.ms_ssim);
+    m["depth_l1_cm"] = mean(e.depth_l1) * 100;
   }
-  m["eval_frames"] = double(psnrs.size());
-  m["eval_frames_skipped"] = double(eval_skipped);
+  m["eval_frames"] = double(e.psnr.size());
+  m["eval_frames_skipped"] = double(e.skipped);
   m["num_gaussians"] = double(map.size());
   m["map_bytes"] = double(map.parameter_bytes());
   m["ply_bytes"] = double(fs::file_size(out / "map.ply"));
@@ -368,38 +339,130 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
   m["mapping_in_view_fraction"] = totals.mapping_in_map ? totals.mapping_in_view / totals.mapping_in_map : 0;
   m["seconds_per_frame"] = totals.wall_seconds / double(N);
   m["tracking_failures"] = totals.failures;
-  m["render_fps"] = render_ms.empty() ? 0 : 1000.0 / median(render_ms);
-  if (map.semantic_dims() > 0) m["render_fps_semantic"] = render_fps_semantic;
+  m["render_fps"] = e.render_ms.empty() ? 0 : 1000.0 / median(e.render_ms);
   m["peak_rss_mb"] = peak_rss_mb();
-  if (sem) {
-    m["miou_pct"] = 100 * mean(miou_frames);
-    for (int l = 0; l < levels; ++l) metrics.miou_levels_pct.push_back(100 * mean(miou_level_frames[l]));
+  if (const SemanticTrainer* sem = slam.semantics()) {
+    m["miou_pct"] = 100 * mean(e.miou);
+    for (const auto& level : e.miou_levels) metrics.miou_levels_pct.push_back(100 * mean(level));
     // Embeddings, and F with its two Adam moments (the embeddings' optimizer is re-created
     // every mapping step and is not kept).
     m["semantic_bytes"] = double(map.semantic_bytes() + sem->head().state_bytes());
-    nlohmann::json head = {{"dims", sem->tree().dims()}, {"classes", nlohmann::json::array()},
-                           {"weights_row_major_then_bias", sem->head().parameters()}};
-    for (const auto& c : sem->tree().class_list()) head["classes"].push_back({{"id", c.id}, {"name", c.name}});
-    write_text(out / "semantic_head.json", head.dump() + "\n");
   }
+}
 
-  // Trajectory plot (top view).
+// F's weights beside the metrics, for readers of the semantic map.
+void write_semantic_head(const SemanticTrainer& sem, const fs::path& out) {
+  nlohmann::json head = {{"dims", sem.tree().dims()}, {"classes", nlohmann::json::array()},
+                         {"weights_row_major_then_bias", sem.head().parameters()}};
+  for (const auto& c : sem.tree().class_list()) head["classes"].push_back({{"id", c.id}, {"name", c.name}});
+  write_text(out / "semantic_head.json", head.dump() + "\n");
+}
+
+// The top view of the estimated and ground-truth paths.
+void write_trajectory_plot(const Trajectories& t, const RunMetrics& metrics, const fs::path& out) {
   std::vector<Eigen::Vector3d> est_xyz, gt_xyz;
-  for (size_t i = 0; i < N; ++i) {
-    est_xyz.push_back(est_c2w[i].topRightCorner<3, 1>());
-    if (gt_valid[i]) gt_xyz.push_back(gt_c2w[i].topRightCorner<3, 1>());
+  for (size_t i = 0; i < t.est_c2w.size(); ++i) {
+    est_xyz.push_back(t.est_c2w[i].topRightCorner<3, 1>());
+    if (t.gt_valid[i]) gt_xyz.push_back(t.gt_c2w[i].topRightCorner<3, 1>());
   }
   char title[128];
-  if (any_gt)
-    std::snprintf(title, sizeof title, "%zu frames, ATE RMSE %.2f cm", N, m["ate_rmse_cm"]);
+  if (t.any_gt)
+    std::snprintf(title, sizeof title, "%zu frames, ATE RMSE %.2f cm", t.est_c2w.size(),
+                  metrics.values.at("ate_rmse_cm"));
   else
-    std::snprintf(title, sizeof title, "%zu frames (no ground truth)", N);
+    std::snprintf(title, sizeof title, "%zu frames (no ground truth)", t.est_c2w.size());
   save_trajectory_plot((out / "trajectory.png").string(), est_xyz, gt_xyz, title);
+}
+
+}  // namespace
+
+RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunOptions& options) {
+  const Say say = [&](const std::string& m) {
+    if (options.on_message) options.on_message(m);
+  };
+  const fs::path out(options.out_dir);
+  const fs::path checkpoint = out / "checkpoints" / "latest.bin";
+  const fs::path totals_file = out / "checkpoints" / "latest.json";
+  const size_t N = dataset.size();
+  if (N == 0) throw Error(dataset.path() + ": the sequence has no frames");
+
+  // The backend by name (raster/factory.cpp); "auto" says why it fell back to the CPU.
+  std::string backend_note;
+  std::unique_ptr<Rasterizer> rasterizer = make_rasterizer(options.backend, &backend_note);
+  if (!backend_note.empty()) say(backend_note);
+  SlamSystem slam(config, dataset.intrinsics(), std::move(rasterizer), N);
+  // Keyframes beyond mapping.keyframe_memory_mb: scratch in the run folder, removed at the end
+  // (the checkpoints hold every keyframe).
+  slam.set_keyframe_spill_file((out / "keyframes.bin").string());
+  const std::optional<ClassTree> level_tree = enable_semantics(slam, dataset, options, say);
+  Totals totals = options.resume ? resume_from(slam, checkpoint, totals_file, say) : Totals{};
+  // Folders only once the inputs passed their checks: a refused run leaves nothing behind.
+  fs::create_directories(out / "checkpoints");
+  fs::create_directories(out / "renders");
+  if (!options.resume) write_text(out / "config.json", slam_config_to_json(config) + "\n");
+
+  const auto write_checkpoint = [&] {
+    slam.save_checkpoint(checkpoint.string());
+    write_text(totals_file, totals_json(totals).dump(2));
+    write_tum_trajectory((out / "traj_est.txt").string(), stamped(slam.trajectory(), dataset));
+  };
+  RunMetrics metrics;
+  const auto stop = [&](size_t frames_done, const std::string& message) {
+    say(message);
+    metrics.stopped = true;
+    metrics.frames_done = frames_done;
+    return metrics;
+  };
+
+  // ---- the frames ----
+  std::set<int> unknown_labels;  // label ids not in the tree, said once each
+  for (size_t i = slam.frames_processed(); i < N; ++i) {
+    if (options.should_stop && options.should_stop()) {
+      write_checkpoint();
+      return stop(i, "stopped at frame " + std::to_string(i) + ": checkpoint written, resume with --resume " +
+                         out.string());
+    }
+    const auto t0 = Clock::now();
+    const Frame frame = dataset.load(i);
+    if (level_tree) warn_unknown_labels(frame, *level_tree, unknown_labels, say);
+    FrameReport report;
+    try {
+      report = slam.process(frame);
+    } catch (const Interrupted&) {
+      // process() undid the unfinished frame: the checkpoint holds frames 0 .. i - 1.
+      write_checkpoint();
+      return stop(i, "interrupted in frame " + std::to_string(i) + ": checkpoint of the " + std::to_string(i) +
+                         " completed frames written, resume with --resume " + out.string());
+    }
+    totals.wall_seconds += seconds_since(t0);
+    add_frame(totals, report, say);
+    if (options.on_frame) options.on_frame(report, i + 1, N);
+    if (config.checkpoint_every > 0 && (i + 1) % size_t(config.checkpoint_every) == 0 && i + 1 < N)
+      write_checkpoint();
+  }
+  metrics.frames_done = N;
+  write_checkpoint();
+
+  // ---- evaluation; the outputs that need no images first (ground truth, map), so that a
+  // frame that fails to load in the evaluation cannot take them with it ----
+  say("evaluating");
+  const Trajectories traj = trajectories(slam, dataset);
+  if (traj.any_gt) write_tum_trajectory((out / "traj_gt.txt").string(), traj.gt_stamped);
+  save_map_ply((out / "map.ply").string(), slam.map());
+  const Evaluation evaluation = evaluate(slam, dataset, config, options, level_tree, out, say);
+  if (evaluation.interrupted)  // every frame is done and checkpointed; --resume evaluates again
+    return stop(N, "interrupted during evaluation: the checkpoint holds all " + std::to_string(N) +
+                       " frames, --resume " + out.string() + " evaluates them");
+
+  if (slam.map().semantic_dims() > 0) metrics.values["render_fps_semantic"] = semantic_render_fps(slam, dataset);
+  fill_metrics(metrics, slam, traj, evaluation, totals, N, out);  // after every render: peak memory
+  if (const SemanticTrainer* sem = slam.semantics()) write_semantic_head(*sem, out);
+  write_trajectory_plot(traj, metrics, out);
 
   nlohmann::json j;
-  for (const auto& [k, v] : m) j[k] = v;
+  for (const auto& [k, v] : metrics.values) j[k] = v;
   j["semantic_mode"] = options.semantic_mode;
-  if (sem) {
+  if (slam.semantics()) {
     j["miou_levels_pct"] = metrics.miou_levels_pct;
     j["tree"] = options.tree_path;
   }

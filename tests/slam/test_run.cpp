@@ -217,12 +217,18 @@ TEST(SlamRun, HierarchicalSemanticsLearnAndResume) {
   EXPECT_EQ(read_file(fs::path(full.out_dir) / "semantic_head.json"),
             read_file(fs::path(part.out_dir) / "semantic_head.json"));
   EXPECT_EQ(read_file(fs::path(full.out_dir) / "map.ply"), read_file(fs::path(part.out_dir) / "map.ply"));
+}
 
+// (Separate from the hierarchical run above so that ctest runs them side by side.)
+TEST(SlamRun, FlatSemanticsAreScoredPerLevelOfTheTree) {
   // Flat mode: one level of 102 channels, scored per level of the same tree by mapping its
   // predicted classes up the tree, so that the two modes compare level by level.
-  RunOptions flat = full;
+  DatasetOptions opts;
+  const SlamConfig config = test_config();
+  RunOptions flat;
   flat.out_dir = hierslam::testing::scratch_dir("slam-sem-flat").string();
   flat.semantic_mode = "flat";
+  flat.tree_path = std::string(HIERSLAM_SOURCE_DIR) + "/data/trees/replica.json";
   DatasetOptions short_opts = opts;
   short_opts.max_frames = 5;
   const auto short_dataset = open_dataset("replica", sequence_root().string(), "room", short_opts);
@@ -231,10 +237,19 @@ TEST(SlamRun, HierarchicalSemanticsLearnAndResume) {
   EXPECT_GT(mf.values.at("miou_pct"), 80.0);
   EXPECT_GT(mf.miou_levels_pct[0], 80.0);
   EXPECT_EQ(load_map_ply((fs::path(flat.out_dir) / "map.ply").string()).semantic_dims(), 102);
-  EXPECT_GT(mf.values.at("semantic_bytes"), 3 * m.values.at("semantic_bytes"));
+  // 102 floats per Gaussian at least (the hierarchical mode's tree has 29).
+  EXPECT_GE(mf.values.at("semantic_bytes"), mf.values.at("num_gaussians") * 102 * sizeof(float));
+}
 
+TEST(SlamRun, SemanticsWithoutLabelImagesAreRefused) {
   // A tree whose classes the data lacks is not the problem of a missing label image: a
   // dataset without labels is refused.
+  DatasetOptions opts;
+  opts.max_frames = 8;
+  SlamConfig config = test_config();
+  RunOptions full;
+  full.semantic_mode = "hier";
+  full.tree_path = std::string(HIERSLAM_SOURCE_DIR) + "/data/trees/replica.json";
   DatasetOptions no_labels = opts;
   no_labels.load_labels = false;
   const auto unlabelled = open_dataset("replica", sequence_root().string(), "room", no_labels);
