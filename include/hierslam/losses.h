@@ -71,11 +71,13 @@ double l1_loss(const ImageF& a, const ImageF& b, Reduction reduction,
 double mean_ssim(const ImageF& x, const ImageF& y, const PixelWeights& weights = {},
                  ImageF* grad_x = nullptr);
 
-/// The mapping colour loss 0.8 * mean L1 + 0.2 * (1 - mean SSIM) of `rendered` against
-/// `observed` (the reference weighs it by 0.5 in the total; that factor is the caller's).
-/// The weights apply to both terms. grad_rendered: its gradient wrt `rendered`.
+/// The mapping colour loss (1 - s) * mean L1 + s * (1 - mean SSIM) of `rendered` against
+/// `observed`, s = `ssim_weight` (the reference's 0.2; it weighs the whole by 0.5 in the total,
+/// a factor that is the caller's; s = 0 computes no SSIM). The weights apply to both terms.
+/// grad_rendered: its gradient wrt `rendered`.
 double mapping_color_loss(const ImageF& rendered, const ImageF& observed,
-                          const PixelWeights& weights = {}, ImageF* grad_rendered = nullptr);
+                          const PixelWeights& weights = {}, ImageF* grad_rendered = nullptr,
+                          double ssim_weight = 0.2);
 
 /// Depth L1 of `rendered` against `observed` (W x H x 1, metres) over the pixels with a valid
 /// observation (observed > 0 and finite), each also weighted by `weights` (for tracking: the

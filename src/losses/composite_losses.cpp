@@ -8,19 +8,19 @@
 namespace hierslam {
 
 double mapping_color_loss(const ImageF& rendered, const ImageF& observed,
-                          const PixelWeights& weights, ImageF* grad_rendered) {
+                          const PixelWeights& weights, ImageF* grad_rendered, double ssim_weight) {
+  const double s = ssim_weight;
   ImageF grad_l1, grad_ssim;
-  const double l1 = l1_loss(rendered, observed, Reduction::kMean, weights,
-                            grad_rendered ? &grad_l1 : nullptr);
-  const double ssim = mean_ssim(rendered, observed, weights,
-                                grad_rendered ? &grad_ssim : nullptr);
+  const double l1 = l1_loss(rendered, observed, Reduction::kMean, weights, grad_rendered ? &grad_l1 : nullptr);
+  const double ssim = s > 0 ? mean_ssim(rendered, observed, weights, grad_rendered ? &grad_ssim : nullptr) : 1.0;
   if (grad_rendered) {
-    // d/dx [0.8 L1 + 0.2 (1 - SSIM)] = 0.8 dL1/dx - 0.2 dSSIM/dx
+    // d/dx [(1 - s) L1 + s (1 - SSIM)] = (1 - s) dL1/dx - s dSSIM/dx
     *grad_rendered = std::move(grad_l1);
+    const float a = float(1 - s), b = float(s);
     for (size_t i = 0; i < grad_rendered->data.size(); ++i)
-      grad_rendered->data[i] = 0.8f * grad_rendered->data[i] - 0.2f * grad_ssim.data[i];
+      grad_rendered->data[i] = a * grad_rendered->data[i] - (s > 0 ? b * grad_ssim.data[i] : 0.f);
   }
-  return 0.8 * l1 + 0.2 * (1.0 - ssim);
+  return (1 - s) * l1 + s * (1 - ssim);
 }
 
 double depth_l1_loss(const ImageF& rendered, const ImageF& observed, Reduction reduction,

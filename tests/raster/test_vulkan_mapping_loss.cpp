@@ -58,18 +58,10 @@ View random_view(int w, int h, unsigned seed, bool all_invalid = false) {
   return v;
 }
 
-// The CPU mapping loss of optimize_map.cpp (color_l1_ssim_loss and the weighting of map_step).
+// The CPU mapping loss of the host map optimizer: depth L1 and mapping_color_loss, weighted.
 double cpu_loss(const View& v, const vk::MappingLossWeights& w, ImageF& grad_color, ImageF& grad_depth) {
   const double depth_loss = depth_l1_loss(v.depth, v.observed_depth, Reduction::kMean, {}, &grad_depth);
-  const double s = w.ssim;
-  ImageF g_l1, g_ssim;
-  const double l1 = l1_loss(v.color, v.observed_color, Reduction::kMean, {}, &g_l1);
-  const double ssim = s > 0 ? mean_ssim(v.color, v.observed_color, {}, &g_ssim) : 1.0;
-  grad_color = std::move(g_l1);
-  const float a = float(1 - s), b = float(s);
-  for (size_t i = 0; i < grad_color.data.size(); ++i)
-    grad_color.data[i] = a * grad_color.data[i] - (s > 0 ? b * g_ssim.data[i] : 0.f);
-  const double color_loss = (1 - s) * l1 + s * (1 - ssim);
+  const double color_loss = mapping_color_loss(v.color, v.observed_color, {}, &grad_color, w.ssim);
   for (float& g : grad_depth.data) g *= float(w.depth);
   for (float& g : grad_color.data) g *= float(w.color);
   return double(w.depth) * depth_loss + double(w.color) * color_loss;

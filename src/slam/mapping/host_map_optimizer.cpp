@@ -13,18 +13,6 @@
 namespace hierslam::slam {
 namespace {
 
-// (1 - s) * mean L1 + s * (1 - SSIM) and its gradient (the reference's s is 0.2).
-double color_l1_ssim_loss(const ImageF& rendered, const ImageF& observed, double s, ImageF* grad) {
-  ImageF g_l1, g_ssim;
-  const double l1 = l1_loss(rendered, observed, Reduction::kMean, {}, &g_l1);
-  const double ssim = s > 0 ? mean_ssim(rendered, observed, {}, &g_ssim) : 1.0;
-  *grad = std::move(g_l1);
-  const float a = float(1 - s), b = float(s);
-  for (size_t i = 0; i < grad->data.size(); ++i)
-    grad->data[i] = a * grad->data[i] - (s > 0 ? b * g_ssim.data[i] : 0.f);
-  return (1 - s) * l1 + s * (1 - ssim);
-}
-
 // One Adam per parameter group, as the reference's per-parameter learning rates.
 struct GroupAdams {
   optim::Adam means, log_radii, colors, opacity, semantics;
@@ -86,7 +74,7 @@ class HostMapOptimizer final : public MapOptimizer {
     const RenderResult r = rasterizer_.forward(map_, v.camera, settings_);
     RenderGradInput grad;
     const double depth_loss = depth_l1_loss(r.depth, *v.depth, Reduction::kMean, {}, &grad.depth);
-    const double color_loss = color_l1_ssim_loss(r.color, *v.color, loss_.ssim, &grad.color);
+    const double color_loss = mapping_color_loss(r.color, *v.color, {}, &grad.color, loss_.ssim);
     for (float& g : grad.depth.data) g *= float(loss_.depth);
     for (float& g : grad.color.data) g *= float(loss_.color);
     double total = loss_.depth * depth_loss + loss_.color * color_loss;
