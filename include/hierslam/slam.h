@@ -77,6 +77,9 @@ struct SlamConfig {
 /// Reads a config JSON (see configs/). Keys not given keep the defaults above; an unknown
 /// key, a value of the wrong type or out of range is an error naming the file and the key.
 SlamConfig load_slam_config(const std::string& path);
+/// The same from JSON text held in memory; `name` stands for the file in messages, and the
+/// config's `source` stays "" (it was not read from a file).
+SlamConfig parse_slam_config(const std::string& text, const std::string& name = "config");
 /// The config as JSON text (every key), as written into a run's output folder.
 std::string slam_config_to_json(const SlamConfig& config);
 

@@ -217,6 +217,8 @@ void init_slam(py::module_& m) {
   m.def("load_slam_config", &load_slam_config, py::arg("path"),
         "Read a config JSON (see configs/); unknown keys and bad values raise hierslam.Error "
         "naming the file and the key. (hierslam.load_config also takes a dict.)");
+  m.def("parse_slam_config", &parse_slam_config, py::arg("text"), py::arg("name") = "config",
+        "The same from JSON text; `name` stands for the file in messages, `source` stays \"\".");
 
   py::class_<TrackingResult>(m, "TrackingResult", "The outcome of tracking one frame.")
       .def_property_readonly("world_to_camera", [](const TrackingResult& r) { return pose_to_numpy(r.world_to_camera); },

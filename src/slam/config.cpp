@@ -162,15 +162,10 @@ std::map<std::string, Section> schema(SlamConfig& c, Reader& r) {
 
 }  // namespace
 
-SlamConfig load_slam_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open config file");
-  json j;
-  try {
-    in >> j;
-  } catch (const std::exception& e) {
-    throw Error(path + ": not valid JSON (" + e.what() + ")");
-  }
+namespace {
+
+// Fills a default config from parsed JSON; `path` names the source in every message.
+SlamConfig config_from_json(const json& j, const std::string& path) {
   if (!j.is_object()) throw Error(path + ": expected a JSON object of sections");
   SlamConfig config;
   config.source = path;
@@ -198,6 +193,32 @@ SlamConfig load_slam_config(const std::string& path) {
   }
   if (config.mapping.window < 2)
     throw Error(path + ": mapping.window must be at least 2 (the last keyframe and the frame)");
+  return config;
+}
+
+}  // namespace
+
+SlamConfig load_slam_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open config file");
+  json j;
+  try {
+    in >> j;
+  } catch (const std::exception& e) {
+    throw Error(path + ": not valid JSON (" + e.what() + ")");
+  }
+  return config_from_json(j, path);
+}
+
+SlamConfig parse_slam_config(const std::string& text, const std::string& name) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const std::exception& e) {
+    throw Error(name + ": not valid JSON (" + e.what() + ")");
+  }
+  SlamConfig config = config_from_json(j, name);
+  config.source = "";
   return config;
 }
 

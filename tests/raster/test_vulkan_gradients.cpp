@@ -340,19 +340,46 @@ TEST(VulkanGradients, MatchCpuOn100kGaussians) {
 }
 
 TEST(VulkanGradients, EmptyTilesAreEmpty) {
-  // The left-only scene above does leave whole tiles without any contributor.
+  // The left-only scene above leaves whole tiles without any contributor. Such a tile must
+  // render nothing (black, depth 0, silhouette 0, transmittance 1) and send no gradient back:
+  // with the output gradients non-zero on the empty tiles only, every map and pose gradient
+  // is exactly zero.
   VULKAN_OR_SKIP(vk);
   const Scene s(scene_with(3, 400, 96, 64, 5, kLeftOnly));
   const RenderResult f = vk->forward(s.map, s.camera, RasterSettings{});
+  const int W = 96, H = 64;
+  std::vector<unsigned char> outside_empty_tiles(size_t(W) * H, 1);
   int empty = 0;
-  for (int ty = 0; ty < 4; ++ty)
-    for (int tx = 0; tx < 6; ++tx) {
+  for (int ty = 0; ty < H / 16; ++ty)
+    for (int tx = 0; tx < W / 16; ++tx) {
       bool none = true;
       for (int y = 16 * ty; y < 16 * ty + 16; ++y)
         for (int x = 16 * tx; x < 16 * tx + 16; ++x) none = none && f.last_index.at(x, y) == 0;
-      empty += none;
+      if (!none) continue;
+      ++empty;
+      for (int y = 16 * ty; y < 16 * ty + 16; ++y)
+        for (int x = 16 * tx; x < 16 * tx + 16; ++x) {
+          outside_empty_tiles[size_t(y) * W + x] = 0;
+          for (int c = 0; c < 3; ++c) ASSERT_EQ(f.color.at(x, y, c), 0.f) << x << "," << y;
+          ASSERT_EQ(f.depth.at(x, y), 0.f) << x << "," << y;
+          ASSERT_EQ(f.silhouette.at(x, y), 0.f) << x << "," << y;
+          ASSERT_EQ(f.final_T.at(x, y), 1.f) << x << "," << y;
+        }
     }
-  EXPECT_GT(empty, 0);
+  ASSERT_GT(empty, 0) << "the scene was meant to leave tiles empty";
+  const RenderGradInput grad = random_grads(s, true, outside_empty_tiles, 5);
+  const MapGradients g = vk->backward(s.map, s.camera, RasterSettings{}, f, grad);
+  const auto all_zero = [](const std::vector<float>& v) {
+    for (float x : v)
+      if (x != 0.f) return false;
+    return true;
+  };
+  EXPECT_TRUE(all_zero(g.means));
+  EXPECT_TRUE(all_zero(g.log_radii));
+  EXPECT_TRUE(all_zero(g.colors));
+  EXPECT_TRUE(all_zero(g.opacity_logits));
+  EXPECT_TRUE(all_zero(g.semantics));
+  EXPECT_EQ(g.pose, Vec6::Zero());
 }
 
 TEST(VulkanGradients, DeterministicModeIsBitIdentical) {

@@ -82,8 +82,11 @@ def test_library_errors_are_hierslam_error(tmp_path):
         hierslam.load_map_ply(str(tmp_path / "nope.ply"))
     with pytest.raises(hierslam.Error, match="missing"):
         hierslam.open_dataset("replica", str(tmp_path), "missing")
-    with pytest.raises(hierslam.Error, match="tracking.iterationz"):
+    with pytest.raises(hierslam.Error, match="config dict: unknown key 'tracking.iterationz'"):
         hierslam.load_config({"tracking": {"iterationz": 3}})
+    assert hierslam.load_config({"tracking": {"iterations": 3}}).source == ""
+    with pytest.raises(hierslam.Error, match="text: not valid JSON"):
+        hierslam.parse_slam_config("{", "text")
     bad = tmp_path / "bad.json"
     bad.write_text('{"mapping": {"iterations": "many"}}')
     with pytest.raises(hierslam.Error, match="mapping.iterations"):

@@ -44,8 +44,12 @@ def test_pip_install_into_fresh_venv(tmp_path):
         assert out["color"].shape == (9, 9, 3) and out["color"][4, 4, 0] > 0.5
         try:
             hierslam.load_map_ply("missing.ply")
+            raise AssertionError("load_map_ply('missing.ply') raised nothing")
         except hierslam.Error as e:
             assert "missing.ply" in str(e)
+        import importlib.resources as res
+        for package in ("hierslam", "hierslam_tree"):  # PEP 561 markers for type checkers
+            assert (res.files(package) / "py.typed").is_file(), package
         print("ok")
     """)
     assert "ok" in run([py, "-c", check], cwd=str(tmp_path))

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import json as _json
 import os as _os
-import tempfile as _tempfile
 from typing import Any, Mapping, Union
 
 try:
@@ -60,6 +59,7 @@ from ._core import (  # noqa: F401  (re-exported)
     depth_l1,
     load_map_ply,
     load_slam_config,
+    parse_slam_config,
     open_dataset,
     predict_constant_velocity,
     psnr,
@@ -92,15 +92,7 @@ def load_config(source: Union[str, "_os.PathLike[str]", Mapping[str, Any]]) -> S
     range raises hierslam.Error naming the key (and the file).
     """
     if isinstance(source, Mapping):
-        fd, path = _tempfile.mkstemp(prefix="hierslam-config-", suffix=".json")
-        try:
-            with _os.fdopen(fd, "w", encoding="utf-8") as f:
-                _json.dump(dict(source), f)
-            config = _core.load_slam_config(path)
-        finally:
-            _os.unlink(path)
-        config.source = ""
-        return config
+        return _core.parse_slam_config(_json.dumps(dict(source)), "config dict")
     return _core.load_slam_config(_os.fspath(source))
 
 

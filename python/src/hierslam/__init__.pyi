@@ -30,6 +30,7 @@ from ._core import (
     depth_l1 as depth_l1,
     load_map_ply as load_map_ply,
     load_slam_config as load_slam_config,
+    parse_slam_config as parse_slam_config,
     open_dataset as open_dataset,
     predict_constant_velocity as predict_constant_velocity,
     psnr as psnr,

@@ -3,6 +3,8 @@
 ``Backend.answer(request) -> str`` returns the model's raw answer text; the
 validator decides what of it is usable.  ``make_backend`` builds one by name.
 """
+from __future__ import annotations
+
 from .base import Backend, BackendError
 from .recording import Recorder
 from .replay import ReplayBackend, ReplayError
