@@ -19,7 +19,7 @@ struct RunOptions {
   std::string backend = "cpu";  ///< rasterizer backend
   /// "none", "flat" (the tree's leaves as classes, one level) or "hier" (the tree).
   std::string semantic_mode = "none";
-  /// The class tree (FORMATS "Tree file") for flat and hier; its classes must be the
+  /// The class tree (docs/formats.md, "Class-tree file") for flat and hier; its classes must be the
   /// dataset's ids (the dataset must have label images).
   std::string tree_path;
   /// Called after every frame with its report, the frames done and the total.

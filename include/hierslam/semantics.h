@@ -12,7 +12,7 @@
 // Ids. Three kinds of integer appear here:
 //  - class ids: the dataset's own (0 = void; sparse, e.g. ScanNet's raw ids up to ~1400);
 //  - class indices k = 0 .. K-1: the classes sorted by id; row k of F is class k;
-//  - node ids: those of the tree file (FORMATS "Tree file"); in images, -1 = no node.
+//  - node ids: those of the tree file (docs/formats.md, "Class-tree file"); in images, -1 = no node.
 // A label-image id that the tree does not list (or a negative one) is *unknown*: it is
 // ignored by the losses (not taken as void: an unlisted object is not void) and maps to -1 in
 // the per-level ground-truth images. Void (id 0) is a class like the others when the tree
@@ -57,17 +57,20 @@ class ClassTree {
   /// The empty tree: no levels, no classes, D = 0 (the `none` mode).
   ClassTree() = default;
 
-  /// Reads and validates a tree file (FORMATS "Tree file"). Throws hierslam::Error naming the
-  /// file and the node or class at fault: bad JSON, wrong `format`/`version`, missing fields,
-  /// a duplicate node id, a parent that does not exist, a parent cycle, a level that is not
-  /// the parent's + 1, sibling indices not exactly 0..k-1, a leaf above the last level,
-  /// `levels` that do not match the largest children counts (levels[0] = number of top
-  /// nodes), a class id listed twice, a leaf that is not a last-level node, a leaf mapped by
-  /// two classes, a leaf mapped by none.
+  /// Reads and validates a tree file (docs/formats.md, "Class-tree file", lists the rules).
+  /// Throws hierslam::Error naming the file and the node or class at fault: bad JSON, wrong
+  /// `format`/`version`, a missing or mistyped field, a node id that is not its position, a
+  /// parent listed after its child or missing, a name used twice, a level that is not the
+  /// parent's + 1, sibling indices not exactly 0..k-1, a leaf above the last level, `levels`
+  /// that do not match the largest children counts (levels[0] = number of top nodes), a class
+  /// id listed twice, a leaf that is not a last-level node, a leaf mapped by two classes or by
+  /// none, no void class (id 0).
   static ClassTree load(const std::string& path);
   /// The same from JSON text; `source` names it in the messages.
   static ClassTree parse(const std::string& json_text, const std::string& source = "tree");
-  /// The same checks on a tree built in code. Empty `levels`: computed from the nodes.
+  /// The checks of a tree built in code: those of a file except that ids may be any distinct
+  /// numbers in any order (the parent chains are then checked for cycles), names may repeat
+  /// and there need be no void class. Empty `levels`: computed from the nodes.
   static ClassTree build(std::vector<TreeNode> nodes, std::vector<TreeClass> classes,
                          std::vector<int> levels = {}, std::string name = "tree",
                          const std::string& source = "tree");

@@ -1,4 +1,4 @@
-# The Python extension module hierslam._core (issue 6): pybind11 bindings of the public API
+# The Python extension module hierslam._core: pybind11 bindings of the public API
 # (include/hierslam/) and nothing behind it.
 #
 # Two ways in:

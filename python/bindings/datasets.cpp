@@ -84,7 +84,7 @@ void init_datasets(py::module_& m) {
       .def_readonly("name", &TreeClass::name, "Class name.")
       .def_readonly("leaf", &TreeClass::leaf, "Leaf node id.");
   py::class_<ClassTree>(m, "Tree",
-      "A class hierarchy (FORMATS \"Tree file\", data/trees/*.json): D = sum(levels) semantic "
+      "A class hierarchy (docs/formats.md, \"Class-tree file\", data/trees/*.json): D = sum(levels) semantic "
       "channels, one block per level; encode gives a class's target code, decode the top-down "
       "root-to-leaf path of an embedding.")
       .def(py::init<>(), "The empty tree (D = 0).")

@@ -411,7 +411,7 @@ void init_slam(py::module_& m) {
         py::arg("progress") = true, py::arg("on_frame") = py::none(),
         "Run SLAM over every frame of `dataset` as hierslam_run does, writing its outputs "
         "(traj_est.txt, metrics.json, map.ply, renders/, checkpoints/ ...) into out_dir. "
-        "semantic_mode \"none\", \"flat\" or \"hier\" with `tree` a tree file (FORMATS \"Tree file\"; "
+        "semantic_mode \"none\", \"flat\" or \"hier\" with `tree` a tree file (docs/formats.md, \"Class-tree file\"; "
         "the dataset must have labels). on_frame(report, done, total) is called after every frame. Ctrl-C stops after a "
         "checkpoint (resume=True continues) and raises KeyboardInterrupt. Returns RunMetrics.");
 

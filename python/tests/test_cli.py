@@ -60,7 +60,18 @@ def test_check_reports_problems(tmp_path, capsys):
     path.write_text(json.dumps(bad))
     assert main(["check", str(path), "--classes", str(classes)]) == 1
     out = capsys.readouterr().out
-    assert "leaf at level 0" in out and "void" in out
+    assert "node 1 'b' is a leaf at level 0" in out     # the first failing stage only
+    ok_tree = {"format": "hierslam-tree", "version": 1, "name": "x", "source": {},
+               "levels": [2, 1],
+               "nodes": [{"id": 0, "name": "void", "level": 0, "parent": None, "index": 0},
+                         {"id": 1, "name": "seat", "level": 0, "parent": None, "index": 1},
+                         {"id": 2, "name": "void", "level": 1, "parent": 0, "index": 0},
+                         {"id": 3, "name": "chairs", "level": 1, "parent": 1, "index": 0}],
+               "classes": [{"id": 0, "name": "void", "leaf": 2},
+                           {"id": 1, "name": "chairs", "leaf": 3}]}
+    path.write_text(json.dumps(ok_tree))                 # a valid tree, not of this class list
+    assert main(["check", str(path), "--classes", str(classes)]) == 1
+    assert "class 1: name 'chairs'" in capsys.readouterr().out
     path.write_text("{")
     assert main(["check", str(path), "--classes", str(classes)]) == 2
     assert "bad.json: not valid JSON" in capsys.readouterr().err

@@ -1,9 +1,12 @@
-// The tree file (FORMATS "Tree file"): JSON in, ClassTree::build's checks, messages that name
-// the file and the node or class at fault.
+// The tree file (docs/formats.md "Class-tree file"): JSON in, the file's own rules, then
+// ClassTree::build's checks; messages that name the file and the node or class at fault.
+// tests/semantics/tree_rules.json is the table of rules that this and Python's check_tree
+// are both tested on.
 #include <hierslam/error.h>
 #include <hierslam/semantics.h>
 
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -36,6 +39,46 @@ const json& array_field(const json& doc, const char* key, const std::string& sou
   auto it = doc.find(key);
   if (it == doc.end() || !it->is_array()) throw Error(source + ": `" + key + "` must be an array");
   return *it;
+}
+
+std::string describe(const TreeNode& n) { return "node " + std::to_string(n.id) + " '" + n.name + "'"; }
+
+// Names compare without ASCII case: "Chair" and "chair" are one name.
+std::string name_key(const std::string& name) {
+  std::string key = name;
+  for (char& c : key)
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  return key;
+}
+
+// What a file must hold beyond what build() checks on any tree (a tree built in code may
+// number its nodes freely): node i has id i and its parent is listed before it (so there is no
+// cycle to look for), and node names are unique, except for a node continuing as the single
+// child of a node of its own name (a class that needs fewer levels than the tree).
+void check_file_rules(const std::vector<TreeNode>& nodes, const std::string& source) {
+  const int N = static_cast<int>(nodes.size());
+  for (int i = 0; i < N; ++i) {
+    const TreeNode& n = nodes[i];
+    if (n.id != i)
+      throw Error(source + ": " + describe(n) + " at position " + std::to_string(i) +
+                  " (node ids are their positions: expected id " + std::to_string(i) + ")");
+    if (n.parent >= N)
+      throw Error(source + ": " + describe(n) + ": parent " + std::to_string(n.parent) + " does not exist");
+    if (n.parent >= i)
+      throw Error(source + ": " + describe(n) + ": parent " + std::to_string(n.parent) +
+                  " is listed after it (parents come first)");
+  }
+  std::vector<int> children(N, 0);
+  for (const TreeNode& n : nodes)
+    if (n.parent >= 0) ++children[n.parent];
+  std::map<std::string, int> first_use;
+  for (const TreeNode& n : nodes) {
+    const std::string key = name_key(n.name);
+    const bool continues_parent = n.parent >= 0 && children[n.parent] == 1 && name_key(nodes[n.parent].name) == key;
+    const auto [it, fresh] = first_use.emplace(key, n.id);
+    if (!fresh && !continues_parent)
+      throw Error(source + ": " + describe(n) + ": name already used by " + describe(nodes[it->second]));
+  }
 }
 
 }  // namespace
@@ -99,7 +142,11 @@ ClassTree ClassTree::parse(const std::string& json_text, const std::string& sour
   }
 
   std::string name = doc.contains("name") && doc["name"].is_string() ? doc["name"].get<std::string>() : "tree";
-  return build(std::move(nodes), std::move(classes), std::move(levels), std::move(name), source);
+  check_file_rules(nodes, source);
+  ClassTree tree = build(std::move(nodes), std::move(classes), std::move(levels), std::move(name), source);
+  // Void: every dataset's "no label" class has id 0, and a file always maps it.
+  if (tree.class_index(0) < 0) throw Error(source + ": void (class 0) is not mapped to a leaf");
+  return tree;
 }
 
 ClassTree ClassTree::load(const std::string& path) {

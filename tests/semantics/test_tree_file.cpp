@@ -86,60 +86,58 @@ TEST_F(TreeFile, RejectsUnreadableInput) {
 
 // Levels next to INT_MAX overflowed `level + 1` (signed overflow, undefined behaviour that
 // UBSan reports) when a node was checked against a parent not yet checked itself. Inputs made
-// by hand after reading the code; fuzz_class_tree reports the overflow on both.
-TEST_F(TreeFile, RejectsLevelsNearTheIntegerLimit) {
+// by hand after reading the code; fuzz_class_tree reports the overflow on both. Built in code:
+// a file lists parents first, so it cannot hold them.
+static void expect_build_rejects(std::vector<TreeNode> nodes, const std::vector<std::string>& words,
+                                 std::vector<int> levels = {1, 1}) {
+  try {
+    ClassTree::build(std::move(nodes), {{0, "v", 1}}, std::move(levels), "t", "limit");
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    for (const std::string& w : words) EXPECT_NE(std::string(e.what()).find(w), std::string::npos) << e.what();
+  }
+}
+
+TEST(ClassTreeBuild, RejectsLevelsNearTheIntegerLimit) {
   // b's parent a claims level 2147483647: the level b must have is one more.
-  expect_rejected_text("level_max_parent",
-                       R"({"format":"hierslam-tree","version":1,"levels":[1,1],"nodes":[)"
-                       R"({"id":1,"name":"b","level":1,"parent":2,"index":0},)"
-                       R"({"id":2,"name":"a","level":2147483647,"parent":0,"index":0},)"
-                       R"({"id":0,"name":"r","level":0,"parent":null,"index":0}],)"
-                       R"("classes":[{"id":0,"name":"v","leaf":1}]})",
+  expect_build_rejects({{1, "b", 1, 2, 0}, {2, "a", 2147483647, 0, 0}, {0, "r", 0, -1, 0}},
                        {"node 1 'b'", "is at level 2147483647 (expected 2147483648)"});
   // b at 2147483647 below a at 2147483646 passes its own check; a, below the top node, fails.
-  expect_rejected_text("level_max_child",
-                       R"({"format":"hierslam-tree","version":1,"levels":[1,1],"nodes":[)"
-                       R"({"id":1,"name":"b","level":2147483647,"parent":2,"index":0},)"
-                       R"({"id":2,"name":"a","level":2147483646,"parent":0,"index":0},)"
-                       R"({"id":0,"name":"r","level":0,"parent":null,"index":0}],)"
-                       R"("classes":[{"id":0,"name":"v","leaf":1}]})",
+  expect_build_rejects({{1, "b", 2147483647, 2, 0}, {2, "a", 2147483646, 0, 0}, {0, "r", 0, -1, 0}},
                        {"node 2 'a'", "level 2147483646", "(expected 1)"});
 }
 
-TEST_F(TreeFile, RejectsBadNodes) {
-  expect_rejected("dupnode", [](json& j) { j["nodes"][4]["id"] = 3; }, {"node 3", "listed twice"});
-  expect_rejected("noparent", [](json& j) { j["nodes"][4]["parent"] = 9; },
-                  {"node 4 'b1'", "parent 9 does not exist"});
-  expect_rejected("cycle", [](json& j) { j["nodes"][0]["parent"] = 2; }, {"cycle", "node 0 'a'"});
-  expect_rejected("selfparent", [](json& j) { j["nodes"][1]["parent"] = 1; }, {"cycle", "node 1 'b'"});
-  expect_rejected("level", [](json& j) { j["nodes"][4]["level"] = 2; }, {"node 4 'b1'", "level 2", "node 1 'b'"});
-  expect_rejected("rootlevel", [](json& j) { j["nodes"][1]["level"] = 1; }, {"node 1 'b'", "level 0"});
-  expect_rejected("dupindex", [](json& j) { j["nodes"][3]["index"] = 0; },
-                  {"node 2 'a1'", "node 3 'a2'", "both have index 0", "node 0 'a'"});
-  expect_rejected("gapindex", [](json& j) { j["nodes"][3]["index"] = 2; }, {"node 3 'a2'", "index 2", "0..1"});
-  expect_rejected("rootindex", [](json& j) { j["nodes"][1]["index"] = 5; }, {"node 1 'b'", "top nodes"});
-  expect_rejected("highleaf", [](json& j) {
-        j["nodes"].erase(4);
-        j["classes"][0]["leaf"] = 1;
-      }, {"node 1 'b'", "leaf at level 0", "above the last level 1"});
+TEST(ClassTreeBuild, RejectsParentCycles) {
+  // In code, ids are free and parents may come later, so build() walks the parent chains.
+  expect_build_rejects({{0, "r", 0, -1, 0}, {1, "b", 1, 2, 0}, {2, "a", 1, 1, 0}}, {"cycle", "node 1 'b'"});
+  expect_build_rejects({{0, "r", 0, -1, 0}, {1, "b", 1, 1, 0}}, {"cycle", "node 1 'b'"});
 }
 
-TEST_F(TreeFile, RejectsLevelSizes) {
-  expect_rejected("levelsize", [](json& j) { j["levels"] = {2, 3}; }, {"levels[1] = 3", "node 0 'a'"});
-  expect_rejected("rootsize", [](json& j) { j["levels"] = {3, 2}; }, {"levels[0] = 3", "2 top nodes"});
-  expect_rejected("levelcount", [](json& j) { j["levels"] = {2, 2, 1}; }, {"3 entries", "2 levels"});
-  expect_rejected("levelzero", [](json& j) { j["levels"] = {2, 0}; }, {"levels[1]"});
-}
-
-TEST_F(TreeFile, RejectsBadClasses) {
-  expect_rejected("mappedtwice", [](json& j) { j["classes"][2]["leaf"] = 2; },
-                  {"class 5 'y'", "node 2 'a1'", "class 1 'x'", "mapped twice"});
-  expect_rejected("dupclass", [](json& j) { j["classes"][2]["id"] = 1; }, {"class 1", "listed twice"});
-  expect_rejected("unmapped", [](json& j) { j["classes"].erase(2); }, {"node 3 'a2'", "no class maps to"});
-  expect_rejected("leafnotnode", [](json& j) { j["classes"][2]["leaf"] = 77; }, {"class 5 'y'", "leaf 77 is not a node"});
-  expect_rejected("leafinternal", [](json& j) { j["classes"][2]["leaf"] = 0; }, {"class 5 'y'", "node 0 'a'", "not a leaf"});
-  expect_rejected("negclass", [](json& j) { j["classes"][2]["id"] = -4; }, {"class -4", "out of range"});
-  expect_rejected("noclasses", [](json& j) { j["classes"] = json::array(); }, {"no classes"});
+// The shared table of tree rules (tests/semantics/tree_rules.json), which Python's check_tree
+// is tested on too: each case's patched tree is accepted or refused with all of its words.
+TEST(TreeRules, SharedTable) {
+  const std::string path = std::string(HIERSLAM_SOURCE_DIR) + "/tests/semantics/tree_rules.json";
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;
+  const json table = json::parse(in);
+  ASSERT_GE(table["cases"].size(), 20u);
+  for (const json& c : table["cases"]) {
+    const std::string name = c["name"];
+    const std::string text = table["base"].patch(c["patch"]).dump();
+    if (c.value("accepted", false)) {
+      EXPECT_NO_THROW(ClassTree::parse(text, "case " + name)) << name;
+      continue;
+    }
+    try {
+      ClassTree::parse(text, "case " + name);
+      ADD_FAILURE() << name << ": accepted";
+    } catch (const Error& e) {
+      const std::string msg = e.what();
+      EXPECT_EQ(msg.rfind("case " + name + ": ", 0), 0u) << msg;
+      for (const json& w : c["words"])
+        EXPECT_NE(msg.find(w.get<std::string>()), std::string::npos) << name << ": " << msg;
+    }
+  }
 }
 
 TEST(ClassTreeBuild, RejectsInCode) {

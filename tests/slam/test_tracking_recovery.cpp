@@ -1,4 +1,4 @@
-// Tracking past Gaussians beside the camera (issue 3's runaway on generated seed 7, 300 frames).
+// Tracking past Gaussians beside the camera (a runaway once seen on generated seed 7, 300 frames).
 //
 // A Gaussian just in front of the camera's image plane but far to its side (camera-space z a
 // few centimetres, |x/z| many times the field of view) is outside the view. The EWA

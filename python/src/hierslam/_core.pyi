@@ -249,7 +249,7 @@ class TreeClass:
     leaf: int
 
 class Tree:
-    """A class hierarchy (FORMATS "Tree file"): D = sum(levels) channels."""
+    """A class hierarchy (docs/formats.md, "Class-tree file"): D = sum(levels) channels."""
     def __init__(self) -> None: ...
     @staticmethod
     def load(path: str) -> Tree: ...
