@@ -41,19 +41,21 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(Ceres REQUIRED)
 
-# The Vulkan backend needs the Vulkan headers and glslangValidator at build time (the loader
-# itself is opened at run time, so a build with the backend still runs where Vulkan is absent).
+# The Vulkan backend needs the Vulkan headers, glslangValidator and GLM (the host's mirror of
+# the shaders' types, src/raster/vulkan/push_constants.h) at build time; the loader itself is
+# opened at run time, so a build with the backend still runs where Vulkan is absent.
 find_package(Vulkan QUIET)
+find_package(glm QUIET)
 find_program(HIERSLAM_GLSLANG glslangValidator)
-if(Vulkan_FOUND AND HIERSLAM_GLSLANG)
+if(Vulkan_FOUND AND HIERSLAM_GLSLANG AND glm_FOUND)
   set(_hierslam_vulkan_default ON)
 else()
   set(_hierslam_vulkan_default OFF)
-  message(STATUS "Vulkan backend off: needs the Vulkan headers (libvulkan-dev) and glslangValidator (glslang-tools)")
+  message(STATUS "Vulkan backend off: needs the Vulkan headers (libvulkan-dev), glslangValidator (glslang-tools) and GLM (libglm-dev)")
 endif()
 option(HIERSLAM_WITH_VULKAN "Build the Vulkan compute backend" ${_hierslam_vulkan_default})
-if(HIERSLAM_WITH_VULKAN AND NOT (Vulkan_FOUND AND HIERSLAM_GLSLANG))
-  message(FATAL_ERROR "HIERSLAM_WITH_VULKAN is ON but the Vulkan headers or glslangValidator are missing")
+if(HIERSLAM_WITH_VULKAN AND NOT (Vulkan_FOUND AND HIERSLAM_GLSLANG AND glm_FOUND))
+  message(FATAL_ERROR "HIERSLAM_WITH_VULKAN is ON but the Vulkan headers, glslangValidator or GLM are missing")
 endif()
 
 add_subdirectory(src)

@@ -10,7 +10,7 @@ HIERSLAM_PACKAGES=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libopencv-dev nlohmann-json3-dev libgtest-dev libgmock-dev libceres-dev
   python3 python3-pytest wordnet-base python3-dev pybind11-dev python3-numpy python3-venv python3-pip
-  glslang-tools mesa-vulkan-drivers libvulkan-dev
+  glslang-tools mesa-vulkan-drivers libvulkan-dev libglm-dev
 )
 # What run_sanitizers.sh and fuzz.sh need on top (they add these to the list above): clang, its
 # sanitizer and libFuzzer runtimes (libclang-rt, not pulled in by clang with

@@ -7,6 +7,7 @@
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
+#include "camera.glsl"
 #include "jvp.glsl"
 
 layout(local_size_x = 128) in;
@@ -17,24 +18,25 @@ layout(std430, binding = 2) readonly buffer Conic { float conic[]; };
 layout(std430, binding = 3) readonly buffer LogRadii { float log_radii[]; };
 layout(std430, binding = 4) writeonly buffer Tangents { float tangents[]; };  // 36 N
 
+// host: vk::PoseTangentsPush; the intrinsics and, with the image size, the EWA guard band (ewa.glsl)
 layout(push_constant) uniform Push {
+  HsCamera camera;
   uint count;
-  float fx, fy;
-  float cx, cy;  // with the image size: the EWA guard band (ewa.glsl)
-  uint width, height;
 } pc;
 
 void main() {
   const uint i = hs_global_index();
   if (i >= pc.count || tiles_touched[i] == 0) return;
   const vec3 p = vec3(p_cam[3 * i], p_cam[3 * i + 1], p_cam[3 * i + 2]);
+  const float fx = pc.camera.intrinsics.x, fy = pc.camera.intrinsics.y;
+  const float cx = pc.camera.intrinsics.z, cy = pc.camera.intrinsics.w;
   float dp[3][6];
   jvp_left_twist(p, dp);
   float du[6], dv[6];
-  jvp_pinhole(pc.fx, pc.fy, p, dp, du, dv);
+  jvp_pinhole(fx, fy, p, dp, du, dv);
   const float r = exp(log_radii[i]);
   float dcov[3][6], dQ[3][6];
-  jvp_ewa_cov2d(r * r, pc.fx, pc.fy, ewa_point(pc.fx, pc.fy, pc.cx, pc.cy, pc.width, pc.height, p), p,
+  jvp_ewa_cov2d(r * r, fx, fy, ewa_point(fx, fy, cx, cy, pc.camera.size.x, pc.camera.size.y, p), p,
                 dp, dcov);
   jvp_conic_from_cov2d(vec3(conic[3 * i], conic[3 * i + 1], conic[3 * i + 2]), dcov, dQ);
   const uint at = 36 * i;

@@ -13,6 +13,7 @@
 #extension GL_EXT_control_flow_attributes : require
 
 #include "common.glsl"
+#include "camera.glsl"
 #include "vjp.glsl"
 
 #define HS_GROUP 128
@@ -40,14 +41,12 @@ layout(std430, binding = 10) writeonly buffer GradOpacity { float grad_opacity_l
 layout(std430, binding = 11) writeonly buffer GradSemantics { float grad_semantics[]; };
 layout(std430, binding = 12) writeonly buffer PosePartials { float pose_partials[]; };  // 6 / group
 
+// host: vk::ProjectBackwardPush
 layout(push_constant) uniform Push {
+  HsCamera camera;     // the rotation, the intrinsics and, with the image size, the EWA guard band
   uint count;          // N
   uint semantic_dims;  // D
   uint use_records;    // 1: sums are per key slot records, 0: per Gaussian accumulators
-  float fx, fy;
-  float R[9];          // world-to-camera rotation, row-major
-  float cx, cy;        // with the image size: the EWA guard band (ewa.glsl)
-  uint width, height;
 } pc;
 
 shared float s_pose[6][HS_GROUP];
@@ -104,9 +103,11 @@ void main() {
       const vec3 p = vec3(p_cam[3 * i], p_cam[3 * i + 1], p_cam[3 * i + 2]);
       const float r = exp(log_radii[i]);
       const float iz = 1.0 / p.z;
-      const EwaPoint e = ewa_point(pc.fx, pc.fy, pc.cx, pc.cy, pc.width, pc.height, p);
-      const float j00 = pc.fx * iz, j02 = -pc.fx * e.x * iz * iz;
-      const float j11 = pc.fy * iz, j12 = -pc.fy * e.y * iz * iz;
+      const float fx = pc.camera.intrinsics.x, fy = pc.camera.intrinsics.y;
+      const float cx = pc.camera.intrinsics.z, cy = pc.camera.intrinsics.w;
+      const EwaPoint e = ewa_point(fx, fy, cx, cy, pc.camera.size.x, pc.camera.size.y, p);
+      const float j00 = fx * iz, j02 = -fx * e.x * iz * iz;
+      const float j11 = fy * iz, j12 = -fy * e.y * iz * iz;
 
       const vec3 Q = vec3(conic[3 * i], conic[3 * i + 1], conic[3 * i + 2]);
       const vec3 dQ = vec3(sum[HS_RECORD_CONIC], sum[HS_RECORD_CONIC + 1], sum[HS_RECORD_CONIC + 2]);
@@ -117,9 +118,10 @@ void main() {
       grad_log_radii[i] = dr2 * 2.0 * r * r;
 
       vec3 dpc = vec3(0.0, 0.0, sum[HS_RECORD_DEPTH]);  // the depth channel blends z directly
-      vjp_projection_jacobian(pc.fx, pc.fy, e, p, dj, dpc);
-      vjp_pinhole(pc.fx, pc.fy, p, sum[HS_RECORD_MEAN2D], sum[HS_RECORD_MEAN2D + 1], dpc);
-      float R[9] = pc.R;
+      vjp_projection_jacobian(fx, fy, e, p, dj, dpc);
+      vjp_pinhole(fx, fy, p, sum[HS_RECORD_MEAN2D], sum[HS_RECORD_MEAN2D + 1], dpc);
+      const mat4 T = pc.camera.world_to_camera;  // R row-major, as vjp_rigid_transform takes it
+      float R[9] = float[9](T[0][0], T[1][0], T[2][0], T[0][1], T[1][1], T[2][1], T[0][2], T[1][2], T[2][2]);
       const vec3 dpw = vjp_rigid_transform(R, dpc);
       grad_means[3 * i] = dpw.x;
       grad_means[3 * i + 1] = dpw.y;

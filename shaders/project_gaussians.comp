@@ -6,6 +6,7 @@
 // operations in the same order as the CPU (`precise`: no fused multiply-adds).
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
+#include "camera.glsl"
 #include "ewa.glsl"
 
 layout(local_size_x = 256) in;
@@ -21,13 +22,9 @@ layout(std430, binding = 8) writeonly buffer PixelBox { int pixel_box[]; };    /
 layout(std430, binding = 9) writeonly buffer TilesTouched { uint tiles_touched[]; };  // N
 layout(std430, binding = 10) buffer Counters { uint counters[]; };             // [0] visible
 
-// The camera (VulkanState::CameraPush): p_c = R p_w + t, pinhole intrinsics.
+// host: vk::ProjectPush
 layout(push_constant) uniform Push {
-  float R[9];
-  float t[3];
-  float fx, fy, cx, cy;
-  uint width, height;
-  float near_plane;
+  HsCamera camera;
   uint count;
 } pc;
 
@@ -42,23 +39,27 @@ void main() {
   if (i < pc.count) {
     tiles_touched[i] = 0u;
     const float m0 = means[3 * i], m1 = means[3 * i + 1], m2 = means[3 * i + 2];
-    precise float x = pc.R[0] * m0 + pc.R[1] * m1 + pc.R[2] * m2 + pc.t[0];
-    precise float y = pc.R[3] * m0 + pc.R[4] * m1 + pc.R[5] * m2 + pc.t[1];
-    precise float z = pc.R[6] * m0 + pc.R[7] * m1 + pc.R[8] * m2 + pc.t[2];
+    const mat4 T = pc.camera.world_to_camera;
+    const float fx = pc.camera.intrinsics.x, fy = pc.camera.intrinsics.y;
+    const float cx = pc.camera.intrinsics.z, cy = pc.camera.intrinsics.w;
+    const uint width = pc.camera.size.x, height = pc.camera.size.y;
+    precise float x = T[0][0] * m0 + T[1][0] * m1 + T[2][0] * m2 + T[3][0];
+    precise float y = T[0][1] * m0 + T[1][1] * m1 + T[2][1] * m2 + T[3][1];
+    precise float z = T[0][2] * m0 + T[1][2] * m1 + T[2][2] * m2 + T[3][2];
     p_cam[3 * i] = x;
     p_cam[3 * i + 1] = y;
     p_cam[3 * i + 2] = z;
     // The near plane also rejects NaN.
-    if (z >= pc.near_plane) {
+    if (z >= pc.camera.near_plane) {
       const float r = exp(log_radii[i]);
       const float inv_z = 1.0 / z;
-      precise float u = pc.fx * x * inv_z + pc.cx;
-      precise float v = pc.fy * y * inv_z + pc.cy;
+      precise float u = fx * x * inv_z + cx;
+      precise float v = fy * y * inv_z + cy;
       // J = [[fx/z, 0, -fx x_j/z^2], [0, fy/z, -fy y_j/z^2]] at the guard-band-clamped point
       // (ewa_point); Sigma2D = r^2 J J^T + dilation I.
-      const EwaPoint e = ewa_point(pc.fx, pc.fy, pc.cx, pc.cy, pc.width, pc.height, vec3(x, y, z));
-      precise float j00 = pc.fx * inv_z, j02 = -pc.fx * e.x * inv_z * inv_z;
-      precise float j11 = pc.fy * inv_z, j12 = -pc.fy * e.y * inv_z * inv_z;
+      const EwaPoint e = ewa_point(fx, fy, cx, cy, width, height, vec3(x, y, z));
+      precise float j00 = fx * inv_z, j02 = -fx * e.x * inv_z * inv_z;
+      precise float j11 = fy * inv_z, j12 = -fy * e.y * inv_z * inv_z;
       precise float r2 = r * r;
       precise float a = r2 * (j00 * j00 + j02 * j02) + float(HS_COV2D_DILATION);
       precise float b = r2 * (j02 * j12);
@@ -69,8 +70,8 @@ void main() {
         // Box of the 3-sigma ellipse, |dx| <= 3 sqrt(a); the margin only guards rounding.
         precise float ext_x = float(HS_SIGMA_EXTENT) * sqrt(a) * 1.0001 + 1e-3;
         precise float ext_y = float(HS_SIGMA_EXTENT) * sqrt(c) * 1.0001 + 1e-3;
-        const float fx0 = max(0.0, ceil(u - ext_x)), fx1 = min(float(pc.width) - 1.0, floor(u + ext_x));
-        const float fy0 = max(0.0, ceil(v - ext_y)), fy1 = min(float(pc.height) - 1.0, floor(v + ext_y));
+        const float fx0 = max(0.0, ceil(u - ext_x)), fx1 = min(float(width) - 1.0, floor(u + ext_x));
+        const float fy0 = max(0.0, ceil(v - ext_y)), fy1 = min(float(height) - 1.0, floor(v + ext_y));
         if (fx0 <= fx1 && fy0 <= fy1) {
           const int x0 = int(fx0), x1 = int(fx1), y0 = int(fy0), y1 = int(fy1);
           mean2d[2 * i] = u;

@@ -1,7 +1,7 @@
 // Shared by shaders/semantic_loss*.comp (raster/vulkan/semantic_loss.h): the block sizes, which
 // the host (semantic_loss.cpp) repeats, the staging of a sub-block of embeddings (the wide
 // kernels), and the bodies of the register kernels semantic_loss_cross_d<4C> and
-// semantic_loss_head_d<4C> (C = 4, 8, .., 32 vec4: semantic_loss_{cross,head}_d128.comp,
+// semantic_loss_head_d<4C> (C = 4, 8, .., 32 vec4: semantic_loss_{cross,head}_registers.comp,
 // compiled once per C by shaders/variants.cmake, define HS_SL_C and HS_SL_CROSS_BODY or
 // HS_SL_HEAD_BODY, then include this file).
 #ifndef HS_SEMANTIC_LOSS_GLSL

@@ -10,6 +10,10 @@ function(hierslam_add_test name layer)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE hierslam_${layer} GTest::gtest_main OpenMP::OpenMP_CXX)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_FUNCTION_LIST_DIR})
+  # The Vulkan tests include the backend's private headers, which use GLM (push_constants.h).
+  if(name MATCHES "vulkan" AND HIERSLAM_WITH_VULKAN)
+    target_link_libraries(${name} PRIVATE glm::glm)
+  endif()
   target_compile_definitions(${name} PRIVATE
     HIERSLAM_SHARED_DATA_DEFAULT="${HIERSLAM_SHARED_DATA_DEFAULT}"
     HIERSLAM_BIN_DIR="${CMAKE_BINARY_DIR}/bin"

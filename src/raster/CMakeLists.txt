@@ -22,7 +22,7 @@ if(HIERSLAM_WITH_VULKAN)
   target_sources(hierslam_raster PRIVATE ${hierslam_vulkan_sources})
   target_include_directories(hierslam_raster PRIVATE ${Vulkan_INCLUDE_DIRS})
   target_compile_definitions(hierslam_raster PUBLIC HIERSLAM_WITH_VULKAN=1)
-  target_link_libraries(hierslam_raster PRIVATE ${CMAKE_DL_LIBS})
+  target_link_libraries(hierslam_raster PRIVATE ${CMAKE_DL_LIBS} glm::glm)
   hierslam_embed_shaders(hierslam_raster)
 endif()
 

@@ -6,9 +6,11 @@
 #include <random>
 #include <vector>
 
+#include <hierslam/error.h>
 #include <hierslam/rasterizer.h>
 
 #include "raster/vulkan/batch.h"
+#include "raster/vulkan/push_constants.h"
 #include "raster/vulkan/scan.h"
 #include "vulkan_device.h"
 
@@ -149,6 +151,97 @@ TEST(VulkanHost, RasterizerFactory) {
     EXPECT_NE(note.find("CPU"), std::string::npos) << note;
   }
   EXPECT_THROW(make_rasterizer("metal", &note), Error);
+}
+
+
+namespace {
+
+// A push struct laid out unlike project_gaussians' block: count first, then the camera.
+struct SwappedProjectPush {
+  uint32_t count = 0;
+  vk::CameraBlock camera;
+  static auto members() { return std::make_tuple(&SwappedProjectPush::count, &SwappedProjectPush::camera); }
+};
+// adam's push struct without its last member.
+struct ShortAdamPush {
+  uint32_t count;
+  float b1, b2, eps, step;
+  static auto members() {
+    return std::make_tuple(&ShortAdamPush::count, &ShortAdamPush::b1, &ShortAdamPush::b2, &ShortAdamPush::eps,
+                           &ShortAdamPush::step);
+  }
+};
+
+template <typename Push>
+void expect_matches(const std::shared_ptr<vk::Context>& ctx, const std::string& kernel) {
+  vk::Kernel k(ctx, kernel);
+  EXPECT_FALSE(k.push_block().empty()) << kernel;
+  EXPECT_NO_THROW(k.check_push(vk::push_layout<Push>())) << kernel;
+}
+
+}  // namespace
+
+// Every host push struct (push_constants.h) against the push block its shaders declare, read
+// from the SPIR-V: member count, each member's offset and size. The camera block is one
+// 96-byte member (mat4, vec4, uvec2, two floats).
+TEST(VulkanHost, PushConstantsMatchTheShadersPushBlocks) {
+  HS_REQUIRE_VULKAN(ctx);
+  using namespace vk;
+  expect_matches<ProjectPush>(ctx, "project_gaussians");
+  expect_matches<EmitKeysPush>(ctx, "emit_keys");
+  expect_matches<TileRangesPush>(ctx, "tile_ranges");
+  expect_matches<BlendForwardPush>(ctx, "blend_forward");
+  expect_matches<RadixSortPush>(ctx, "radix_sort_histogram");
+  expect_matches<RadixSortPush>(ctx, "radix_sort_scatter");
+  expect_matches<ScanBlocksPush>(ctx, "scan_blocks");
+  expect_matches<ScanAddPush>(ctx, "scan_add");
+  for (const char* blend : {"blend_backward", "blend_backward_cas", "blend_backward_records"})
+    expect_matches<BlendBackwardPush>(ctx, blend);
+  expect_matches<ProjectBackwardPush>(ctx, "project_backward");
+  expect_matches<PoseReducePush>(ctx, "pose_reduce");
+  expect_matches<PoseTangentsPush>(ctx, "pose_tangents");
+  expect_matches<PoseJacobianPush>(ctx, "pose_jacobian");
+  expect_matches<AdamPush>(ctx, "adam");
+  expect_matches<PruneFlagsPush>(ctx, "prune_flags");
+  expect_matches<CompactPush>(ctx, "compact");
+  expect_matches<TrackingLossPush>(ctx, "tracking_loss");
+  expect_matches<MappingLossForwardPush>(ctx, "mapping_loss_forward");
+  expect_matches<MappingLossBackwardPush>(ctx, "mapping_loss_backward");
+  expect_matches<LossReducePush>(ctx, "mapping_loss_reduce");
+  expect_matches<SemanticPreparePush>(ctx, "semantic_loss_prepare");
+  expect_matches<SemanticInterPush>(ctx, "semantic_loss_inter");
+  expect_matches<SemanticCrossWidePush>(ctx, "semantic_loss_cross_wide");
+  expect_matches<SemanticHeadWidePush>(ctx, "semantic_loss_head_wide");
+  expect_matches<SemanticHeadReducePush>(ctx, "semantic_loss_head_reduce");
+  expect_matches<SemanticValuesPush>(ctx, "semantic_loss_values");
+  for (int d = 16; d <= 128; d += 16) {
+    expect_matches<SemanticCrossPush>(ctx, "semantic_loss_cross_d" + std::to_string(d));
+    expect_matches<SemanticHeadPush>(ctx, "semantic_loss_head_d" + std::to_string(d));
+  }
+  const Kernel project(ctx, "project_gaussians");
+  ASSERT_EQ(project.push_block().size(), 2u);
+  EXPECT_EQ(project.push_block()[0], (PushMember{0, 96}));
+  EXPECT_EQ(project.push_block()[1], (PushMember{96, 4}));
+}
+
+TEST(VulkanHost, PushConstantsThatDriftFromTheShaderAreRefused) {
+  HS_REQUIRE_VULKAN(ctx);
+  const auto refused = [&](const std::string& kernel, const vk::PushLayout& layout, const std::string& words) {
+    vk::Kernel k(ctx, kernel);
+    try {
+      k.check_push(layout);
+      ADD_FAILURE() << kernel << ": " << layout.name << " accepted";
+    } catch (const Error& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("kernel '" + kernel + "'"), std::string::npos) << msg;
+      EXPECT_NE(msg.find(layout.name), std::string::npos) << msg;
+      EXPECT_NE(msg.find(words), std::string::npos) << msg;
+    }
+  };
+  refused("project_gaussians", vk::push_layout<SwappedProjectPush>(),
+          "member 0 at offset 0, 4 bytes on the host, offset 0, 96 bytes in the shader");
+  refused("adam", vk::push_layout<ShortAdamPush>(), "5 members on the host, 6 in the shader");
+  EXPECT_EQ(vk::push_layout<ShortAdamPush>().name, "ShortAdamPush");
 }
 
 }  // namespace

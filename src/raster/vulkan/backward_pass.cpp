@@ -39,25 +39,6 @@ void download_vector(const Buffer& b, std::vector<T>& v, size_t count) {
   if (count) b.download(v.data(), count * sizeof(T));
 }
 
-// Push constants, laid out as the shaders' push blocks.
-struct BlendBackwardPush {
-  uint32_t width, height, tiles_x;
-  uint32_t semantic_dims;  // D of the map: records are 10 + D wide
-  uint32_t grad_dims;      // semantic channels with a gradient
-  uint32_t has_color, has_depth, has_silhouette;
-  uint32_t pass, pass_keys, last_pass;
-};
-struct ProjectBackwardPush {
-  uint32_t count, semantic_dims, use_records;
-  float fx, fy;
-  float R[9];
-  float cx, cy;  // with the image size: the EWA guard band (shaders/ewa.glsl)
-  uint32_t width, height;
-};
-struct PoseReducePush {
-  uint32_t partials;
-};
-
 // What the deterministic blend needs: partials indexed by subgroup in a shared array sized for
 // 64 subgroups of a 256-invocation workgroup (blend_backward.comp HS_MAX_SUBGROUPS).
 constexpr uint32_t kMinRecordSubgroup = HS_TILE_PIXELS / 64;
@@ -182,13 +163,7 @@ void BackwardPass::record_project(Batch& b, VulkanState& s) {
   pp.count = uint32_t(N);
   pp.semantic_dims = uint32_t(D);
   pp.use_records = deterministic_ ? 1u : 0u;
-  pp.fx = s.camera.fx;
-  pp.fy = s.camera.fy;
-  pp.cx = s.camera.cx;
-  pp.cy = s.camera.cy;
-  pp.width = s.camera.width;
-  pp.height = s.camera.height;
-  for (int k = 0; k < 9; ++k) pp.R[k] = s.camera.R[k];
+  pp.camera = s.camera;
   out_means_.ensure(3 * N * sizeof(float));
   out_log_radii_.ensure(N * sizeof(float));
   out_colors_.ensure(3 * N * sizeof(float));
@@ -269,17 +244,11 @@ PoseJacobian BackwardPass::pose_jacobian(VulkanState& s, const RenderResult& for
   tangents_.ensure(36 * N * sizeof(float));
   jacobian_.ensure(JW * pixels * sizeof(float));
   Batch& b = batch_;
-  struct {
-    uint32_t count;
-    float fx, fy, cx, cy;
-    uint32_t width, height;
-  } tp{uint32_t(N), s.camera.fx, s.camera.fy, s.camera.cx, s.camera.cy, s.camera.width, s.camera.height};
+  const PoseTangentsPush tp{s.camera, uint32_t(N)};
   b.dispatch_items(*pose_tangents_, {&s.tiles_touched, &s.p_cam, &s.conic, &s.map->log_radii, &tangents_},
                    tp, N);
   b.fill(jacobian_, 0u, JW * pixels * sizeof(float));  // the pixels the stride skips are 0
-  struct {
-    uint32_t width, height, tiles_x, stride;
-  } jp{uint32_t(s.width), uint32_t(s.height), uint32_t(s.tiles_x), uint32_t(stride)};
+  const PoseJacobianPush jp{uint32_t(s.width), uint32_t(s.height), uint32_t(s.tiles_x), uint32_t(stride)};
   b.dispatch(*pose_blend_,
              {&s.tile_ranges, &s.slots, &s.slot_owner, &s.mean2d, &s.conic, &s.opacity, &s.p_cam,
               &s.map->colors, &s.last_index, &tangents_, &jacobian_},

@@ -18,13 +18,15 @@ class Batch {
   Batch(const Batch&) = delete;
   Batch& operator=(const Batch&) = delete;
 
-  /// Records `kernel` on `buffers` (bindings 0..n-1) with `push` as its push constants
-  /// (sizeof(Push) <= 128, a multiple of 4), over groups_x * groups_y * groups_z workgroups.
+  /// Records `kernel` on `buffers` (bindings 0..n-1) with `push` as its push constants (a
+  /// struct of push_constants.h, checked against the shader's push block), over groups_x *
+  /// groups_y * groups_z workgroups.
   /// A dispatch with zero groups records nothing.
   template <typename Push>
   void dispatch(Kernel& kernel, std::initializer_list<const Buffer*> buffers, const Push& push,
                 uint32_t groups_x, uint32_t groups_y = 1, uint32_t groups_z = 1) {
     static_assert(sizeof(Push) <= kMaxPushBytes && sizeof(Push) % 4 == 0, "push constants: <= 128 bytes, multiple of 4");
+    kernel.check_push(push_layout<Push>());
     dispatch_raw(kernel, std::vector<const Buffer*>(buffers), &push, uint32_t(sizeof(Push)), groups_x, groups_y, groups_z);
   }
   /// Enough workgroups of the kernel's local size x for `items` invocations, spread over x and

@@ -17,10 +17,7 @@ uint32_t Compaction::select(const Buffer& means, const Buffer& log_radii, const 
   keep_.ensure(size_t(count) * 4);
   offsets_.ensure(size_t(count + 1) * 4);
   Batch b(ctx_);
-  struct {
-    uint32_t count;
-    float max_opacity_logit, max_log_radius;
-  } push{count, max_opacity_logit, max_log_radius};
+  const PruneFlagsPush push{count, max_opacity_logit, max_log_radius};
   b.dispatch_items(flags_, {&means, &log_radii, &opacity_logits, &keep_}, push, count);
   scan_.record(b, keep_, offsets_, count, count + 1);
   b.submit_and_wait();
@@ -42,9 +39,7 @@ void Compaction::record(Batch& b, Buffer& buffer, uint32_t stride) {
   if (values > 0xffffffffull)
     throw Error("vulkan prune: '" + buffer.name() + "' holds more than 2^32 values");
   scratch_.ensure(values * sizeof(float));
-  struct {
-    uint32_t values, stride;
-  } push{uint32_t(values), stride};
+  const CompactPush push{uint32_t(values), stride};
   b.dispatch_items(compact_, {&keep_, &offsets_, &buffer, &scratch_}, push, values);
   b.copy(scratch_, buffer, size_t(kept_) * stride * sizeof(float));
 }

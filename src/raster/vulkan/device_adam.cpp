@@ -5,18 +5,9 @@
 
 #include <hierslam/error.h>
 
+#include "raster/vulkan/push_constants.h"
+
 namespace hierslam::vk {
-namespace {
-
-// shaders/adam.comp's push constants.
-struct AdamPush {
-  uint32_t count;
-  float b1, b2, eps;
-  float step;         // lr / (1 - b1^t)
-  float inv_sqrt_c2;  // 1 / sqrt(1 - b2^t)
-};
-
-}  // namespace
 
 DeviceAdam::DeviceAdam(std::shared_ptr<Context> ctx, DeviceAdamSettings settings)
     : ctx_(ctx), settings_(settings), kernel_(ctx, "adam"), m_(ctx, "adam first moment"),
@@ -44,7 +35,7 @@ void DeviceAdam::step(Batch& batch, Buffer& params, const Buffer& grads, size_t 
   ++t_;
   // Bias corrections folded into the step size and the epsilon, as optim::Adam (and PyTorch).
   const double c1 = 1.0 - std::pow(settings_.beta1, t_), c2 = 1.0 - std::pow(settings_.beta2, t_);
-  AdamPush push;
+  AdamPush push{};
   push.count = uint32_t(n);
   push.b1 = float(settings_.beta1);
   push.b2 = float(settings_.beta2);

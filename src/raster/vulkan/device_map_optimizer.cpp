@@ -23,7 +23,7 @@ class DeviceMapOptimizer final : public MapOptimizer {
     explicit View(std::shared_ptr<Context> ctx)
         : color(ctx, "view colour"), depth(ctx, "view depth"), targets(ctx, "view semantic targets") {}
     Buffer color, depth, targets;
-    CameraPush camera{};
+    CameraBlock camera;
     uint32_t valid_depth = 0;  // pixels with depth > 0 and finite: the depth mean's divisor
     uint32_t counted = 0;      // pixels with a semantic target
     bool has_targets = false;
@@ -60,7 +60,7 @@ class DeviceMapOptimizer final : public MapOptimizer {
   int add_view(const ImageF& color, const ImageF& depth, const Camera& camera) override {
     auto v = std::make_unique<View>(ctx_);
     v->camera = camera_push(camera, settings_);
-    const int W = int(v->camera.width), H = int(v->camera.height);
+    const int W = int(v->camera.size.x), H = int(v->camera.size.y);
     const std::string what = "map optimizer: view " + std::to_string(views_.size());
     raster::check_image_shape(color, W, H, 3, what + " colour");
     raster::check_image_shape(depth, W, H, 1, what + " depth");
@@ -95,7 +95,7 @@ class DeviceMapOptimizer final : public MapOptimizer {
 
   void set_view_targets(int view, const ImageI32& targets, size_t counted) override {
     View& v = view_at(view);
-    const int W = int(v.camera.width), H = int(v.camera.height);
+    const int W = int(v.camera.size.x), H = int(v.camera.size.y);
     raster::check_image_shape(targets, W, H, 1, "map optimizer: view " + std::to_string(view) + " targets");
     v.targets.ensure(targets.data.size() * sizeof(int32_t));
     v.targets.upload(targets.data.data(), targets.data.size() * sizeof(int32_t));

@@ -6,23 +6,13 @@
 #include <hierslam/error.h>
 
 #include "raster/input_checks.h"
+#include "raster/vulkan/push_constants.h"
 
 namespace hierslam::vk {
 namespace {
 
-// shaders/tracking_loss.comp's push constants.
-struct TrackingLossPush {
-  uint32_t pixels;
-  float depth_weight, color_weight, threshold;
-};
-// shaders/mapping_loss_reduce.comp's: loss_values[slot] = depth_mean * column 0 + color_mean
-// * column 1 + ssim_weight * ssim_mean * column 2 of the partials. With one weight 1 and the
-// others 0 it is the plain sum of one column: the loss, the masked and the valid pixels.
-struct ReducePush {
-  uint32_t groups, slot;
-  float depth_mean, color_mean, ssim_weight, ssim_mean;
-};
-
+// The loss, the masked and the valid pixels: each the plain sum of one column of the partials
+// (LossReducePush with that column's weight 1, the others 0).
 class DevicePoseObjective final : public PoseObjective {
  public:
   DevicePoseObjective(const RasterizerParts& parts, const GaussianMap& map, const ImageF& color,
@@ -71,7 +61,7 @@ class DevicePoseObjective final : public PoseObjective {
                 &grad_depth_, &partials_},
                push_, gx, gy);
     for (uint32_t column = 0; column < 3; ++column) {
-      ReducePush rp{groups, column, column == 0 ? 1.f : 0.f, column == 1 ? 1.f : 0.f,
+      LossReducePush rp{groups, column, column == 0 ? 1.f : 0.f, column == 1 ? 1.f : 0.f,
                     column == 2 ? 1.f : 0.f, 1.f};
       b.dispatch(reduce_, {&partials_, &values_}, rp, 1);
     }

@@ -25,19 +25,9 @@
 #include "raster/raster_state.h"
 #include "raster/vulkan/buffer.h"
 #include "raster/vulkan/compaction.h"
+#include "raster/vulkan/push_constants.h"
 
 namespace hierslam::vk {
-
-/// Push constants of project_gaussians (and of whatever else needs the camera): p_c = R p_w + t.
-struct CameraPush {
-  float R[9];  // row-major
-  float t[3];
-  float fx, fy, cx, cy;
-  uint32_t width, height;
-  float near_plane;
-  uint32_t count;  // N
-};
-static_assert(sizeof(CameraPush) == 80, "CameraPush is laid out as the shader's push block");
 
 /// The map, resident on the device across calls. sync() compares each buffer with a host
 /// shadow of what was last uploaded, 64 KiB chunk by chunk, and uploads only the chunks that
@@ -106,7 +96,7 @@ class VulkanState : public RasterState {
   size_t tiles = 0;
   int width = 0, height = 0, tiles_x = 0, tiles_y = 0;
   bool semantics_rendered = false;
-  CameraPush camera{};
+  CameraBlock camera;  ///< of the last forward pass
 };
 
 }  // namespace hierslam::vk

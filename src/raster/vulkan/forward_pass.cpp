@@ -30,16 +30,14 @@ void download_image(const Buffer& b, ImageF& im, int w, int h, int c) {
 
 }  // namespace
 
-CameraPush camera_push(const Camera& camera, const RasterSettings& settings) {
+CameraBlock camera_push(const Camera& camera, const RasterSettings& settings) {
   raster::check_camera(camera);
   const Intrinsics& k = camera.intrinsics;
-  CameraPush c{};
-  c.fx = float(k.fx), c.fy = float(k.fy), c.cx = float(k.cx), c.cy = float(k.cy);
-  c.width = uint32_t(k.width), c.height = uint32_t(k.height);
-  for (int r = 0; r < 3; ++r) {
-    for (int col = 0; col < 3; ++col) c.R[3 * r + col] = float(camera.world_to_camera(r, col));
-    c.t[r] = float(camera.world_to_camera(r, 3));
-  }
+  CameraBlock c;
+  c.intrinsics = glm::vec4(float(k.fx), float(k.fy), float(k.cx), float(k.cy));
+  c.size = glm::uvec2(uint32_t(k.width), uint32_t(k.height));
+  for (int col = 0; col < 4; ++col)
+    for (int r = 0; r < 4; ++r) c.world_to_camera[col][r] = float(camera.world_to_camera(r, col));
   c.near_plane = settings.near_plane;
   return c;
 }
@@ -74,13 +72,12 @@ void ForwardPass::run(VulkanState& s, bool render_semantics, RenderResult& out, 
     throw Error("vulkan rasterizer: " + std::to_string(N) + " Gaussians exceed 2^32 - 1");
   s.N = N;
   s.D = map.semantic_dims();
-  s.width = int(s.camera.width);
-  s.height = int(s.camera.height);
+  s.width = int(s.camera.size.x);
+  s.height = int(s.camera.size.y);
   s.tiles_x = (s.width + HS_TILE_SIZE - 1) / HS_TILE_SIZE;
   s.tiles_y = (s.height + HS_TILE_SIZE - 1) / HS_TILE_SIZE;
   s.tiles = size_t(s.tiles_x) * s.tiles_y;
   s.semantics_rendered = render_semantics && s.D > 0;
-  s.camera.count = uint32_t(N);
   const size_t pixels = size_t(s.width) * s.height;
   Batch& b = batch_;
 
@@ -98,7 +95,7 @@ void ForwardPass::run(VulkanState& s, bool render_semantics, RenderResult& out, 
   b.dispatch_items(project_,
                    {&map.means, &map.log_radii, &map.opacity_logits, &s.p_cam, &s.mean2d, &s.cov2d,
                     &s.conic, &s.opacity, &s.pixel_box, &s.tiles_touched, &s.counters},
-                   s.camera, N);
+                   ProjectPush{s.camera, uint32_t(N)}, N);
   b.submit_and_wait();
   out.stats.project_ms = ms_since(t0);
 
@@ -132,16 +129,12 @@ void ForwardPass::run(VulkanState& s, bool render_semantics, RenderResult& out, 
   s.slots.ensure(4 * K);
   s.slot_owner.ensure(4 * K);
   s.tile_ranges.ensure(8 * s.tiles);
-  struct {
-    uint32_t count, tiles_x;
-  } emit_push{uint32_t(N), uint32_t(s.tiles_x)};
+  const EmitKeysPush emit_push{uint32_t(N), uint32_t(s.tiles_x)};
   b.dispatch_items(emit_, {&s.tiles_touched, &s.pixel_box, &s.p_cam, &s.offsets, &s.keys, &s.slots, &s.slot_owner},
                    emit_push, N);
   sort_.record(b, s.keys, s.slots, uint32_t(K), uint32_t(s.tiles));
   b.fill(s.tile_ranges, 0, 8 * s.tiles);
-  struct {
-    uint32_t count;
-  } ranges_push{uint32_t(K)};
+  const TileRangesPush ranges_push{uint32_t(K)};
   b.dispatch_items(ranges_, {&s.keys, &s.tile_ranges}, ranges_push, K);
   b.submit_and_wait();
   out.stats.sort_ms += ms_since(t0);
@@ -156,10 +149,8 @@ void ForwardPass::run(VulkanState& s, bool render_semantics, RenderResult& out, 
   s.final_T.ensure(4 * pixels);
   s.last_index.ensure(4 * pixels);
   s.tile_pairs.ensure(4 * s.tiles);
-  struct {
-    uint32_t width, height, tiles_x, render_dims, semantic_dims;
-    uint32_t window_begin, window_end, first_window, last_window;
-  } blend_push{s.camera.width, s.camera.height, uint32_t(s.tiles_x), uint32_t(RD), uint32_t(s.D), 0, 0, 1, 0};
+  BlendForwardPush blend_push{uint32_t(s.width), uint32_t(s.height), uint32_t(s.tiles_x), uint32_t(RD),
+                              uint32_t(s.D), 0, 0, 1, 0};
   const uint32_t window = blend_window(RD);
   uint32_t longest = 0;  // longest tile list: needed only when windows are shorter than K
   if (window < K) {

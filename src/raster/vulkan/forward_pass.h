@@ -13,8 +13,8 @@
 
 namespace hierslam::vk {
 
-/// The camera as the shaders' push constants (checked as every backend checks it).
-CameraPush camera_push(const Camera& camera, const RasterSettings& settings);
+/// The camera as the shaders' push constants hold it (checked as every backend checks it).
+CameraBlock camera_push(const Camera& camera, const RasterSettings& settings);
 
 class ForwardPass {
  public:

@@ -2,6 +2,10 @@
 #include "raster/vulkan/kernel.h"
 
 #include <algorithm>
+#include <cxxabi.h>
+#include <cstdlib>
+#include <functional>
+#include <map>
 
 #include <hierslam/error.h>
 
@@ -31,6 +35,88 @@ void reflect(const SpirvBlob& b, uint32_t& bindings, uint32_t local[3]) {
   }
 }
 
+// The push block's members (offset, size) from the SPIR-V: the struct behind the variable of
+// storage class PushConstant, its members' Offset decorations, and each member type's size
+// (scalars, vectors, matrices by their MatrixStride, arrays by their ArrayStride, structs up to
+// their last member's end).
+std::vector<PushMember> reflect_push_block(const SpirvBlob& b) {
+  enum : uint32_t {
+    kOpTypeInt = 21, kOpTypeFloat = 22, kOpTypeVector = 23, kOpTypeMatrix = 24, kOpTypeArray = 28,
+    kOpTypeStruct = 30, kOpTypePointer = 32, kOpConstant = 43, kOpVariable = 59, kOpDecorate = 71,
+    kOpMemberDecorate = 72, kDecorationArrayStride = 6, kDecorationMatrixStride = 7, kDecorationOffset = 35,
+    kStoragePushConstant = 9
+  };
+  std::map<uint32_t, std::vector<uint32_t>> types;  // id -> the instruction's words after the id
+  std::map<uint32_t, uint32_t> constants, array_stride, pointee;
+  std::map<uint32_t, std::map<uint32_t, uint32_t>> member_offset, member_matrix_stride;
+  uint32_t block_pointer = 0;
+  for (size_t i = 5; i < b.count;) {
+    const uint32_t op = b.words[i] & 0xffff, len = b.words[i] >> 16;
+    if (len == 0 || i + len > b.count) break;
+    const uint32_t* w = b.words + i;
+    switch (op) {
+      case kOpTypeInt: case kOpTypeFloat: case kOpTypeVector: case kOpTypeMatrix:
+      case kOpTypeArray: case kOpTypeStruct:
+        types[w[1]] = {op};
+        types[w[1]].insert(types[w[1]].end(), w + 2, w + len);
+        break;
+      case kOpTypePointer:
+        if (len >= 4) pointee[w[1]] = w[3];
+        break;
+      case kOpConstant:
+        if (len >= 4) constants[w[2]] = w[3];
+        break;
+      case kOpVariable:
+        if (len >= 4 && w[3] == kStoragePushConstant) block_pointer = w[1];
+        break;
+      case kOpDecorate:
+        if (len >= 4 && w[2] == kDecorationArrayStride) array_stride[w[1]] = w[3];
+        break;
+      case kOpMemberDecorate:
+        if (len >= 5 && w[3] == kDecorationOffset) member_offset[w[1]][w[2]] = w[4];
+        if (len >= 5 && w[3] == kDecorationMatrixStride) member_matrix_stride[w[1]][w[2]] = w[4];
+        break;
+      default:
+        break;
+    }
+    i += len;
+  }
+  if (!block_pointer || !pointee.count(block_pointer)) return {};
+  // Size of type `id`; `matrix_stride` is that of the member holding it (0: none given).
+  std::function<uint32_t(uint32_t, uint32_t)> size_of = [&](uint32_t id, uint32_t matrix_stride) -> uint32_t {
+    const auto t = types.find(id);
+    if (t == types.end()) return 0;
+    const std::vector<uint32_t>& d = t->second;
+    switch (d[0]) {
+      case kOpTypeInt: case kOpTypeFloat: return d[1] / 8;
+      case kOpTypeVector: return d[2] * size_of(d[1], 0);
+      case kOpTypeMatrix: return d[2] * (matrix_stride ? matrix_stride : size_of(d[1], 0));
+      case kOpTypeArray: {
+        const uint32_t stride = array_stride.count(id) ? array_stride[id] : size_of(d[1], matrix_stride);
+        return stride * (constants.count(d[2]) ? constants[d[2]] : 0);
+      }
+      case kOpTypeStruct: {
+        uint32_t end = 0;
+        for (uint32_t m = 0; m + 1 < d.size(); ++m)
+          end = std::max(end, member_offset[id][m] + size_of(d[m + 1], member_matrix_stride[id][m]));
+        return end;
+      }
+    }
+    return 0;
+  };
+  const uint32_t block = pointee[block_pointer];
+  const auto t = types.find(block);
+  if (t == types.end() || t->second[0] != kOpTypeStruct) return {};
+  std::vector<PushMember> members;
+  for (uint32_t m = 0; m + 1 < t->second.size(); ++m)
+    members.push_back({member_offset[block][m], size_of(t->second[m + 1], member_matrix_stride[block][m])});
+  return members;
+}
+
+std::string describe(const PushMember& m) {
+  return "offset " + std::to_string(m.offset) + ", " + std::to_string(m.size) + " bytes";
+}
+
 }  // namespace
 
 Kernel::Kernel(std::shared_ptr<Context> ctx, const std::string& name, int bindings)
@@ -38,6 +124,7 @@ Kernel::Kernel(std::shared_ptr<Context> ctx, const std::string& name, int bindin
   const SpirvBlob& blob = find_spirv(name);
   uint32_t reflected = 0;
   reflect(blob, reflected, local_size_);
+  push_block_ = reflect_push_block(blob);
   bindings_ = bindings >= 0 ? uint32_t(bindings) : reflected;
   VkDevice dev = ctx_->device();
 
@@ -90,6 +177,31 @@ Kernel::~Kernel() {
     vkDestroyDescriptorSetLayout(dev, set_layout, nullptr);
     vkDestroyShaderModule(dev, module, nullptr);
   });
+}
+
+void Kernel::check_push(const PushLayout& layout) {
+  if (&layout == checked_push_) return;
+  const auto fail = [&](const std::string& what) {
+    throw Error("vulkan: kernel '" + name_ + "': push constants " + layout.name + " do not match the shader's push block: " + what);
+  };
+  if (layout.members.size() != push_block_.size())
+    fail(std::to_string(layout.members.size()) + " members on the host, " + std::to_string(push_block_.size()) +
+         " in the shader");
+  for (size_t m = 0; m < push_block_.size(); ++m)
+    if (!(layout.members[m] == push_block_[m]))
+      fail("member " + std::to_string(m) + " at " + describe(layout.members[m]) + " on the host, " +
+           describe(push_block_[m]) + " in the shader");
+  if (layout.size > kMaxPushBytes) fail(std::to_string(layout.size) + " bytes, more than " + std::to_string(kMaxPushBytes));
+  checked_push_ = &layout;
+}
+
+std::string type_name(const char* mangled) {
+  int status = 0;
+  char* readable = abi::__cxa_demangle(mangled, nullptr, nullptr, &status);
+  std::string name = status == 0 && readable ? readable : mangled;
+  std::free(readable);
+  const size_t colon = name.rfind("::");
+  return colon == std::string::npos ? name : name.substr(colon + 2);
 }
 
 void Kernel::new_pool() {

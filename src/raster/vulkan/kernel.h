@@ -2,7 +2,8 @@
 // One compute kernel: shader module + descriptor set layout (storage buffers at bindings
 // 0..n-1 of set 0) + pipeline; uniforms go in push constants. The binding count is read from
 // the SPIR-V (the highest Binding decoration + 1); the push-constant range is the device's
-// guaranteed minimum of 128 bytes, so any push struct up to that size fits without declaring it.
+// guaranteed minimum of 128 bytes. The shader's push block (each member's offset and size) is
+// read from the SPIR-V too, and check_push() compares a host struct (push_constants.h) with it.
 //
 // Descriptor sets are cached per combination of bound buffers: a kernel dispatched again with
 // the same buffers rebinds its set without writing it; different buffers (the ping-pong passes
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "raster/vulkan/buffer.h"
+#include "raster/vulkan/push_constants.h"
 
 namespace hierslam::vk {
 
@@ -36,6 +38,11 @@ class Kernel {
 
   VkPipeline pipeline() const { return pipeline_; }
   VkPipelineLayout layout() const { return layout_; }
+  /// The shader's push block as the SPIR-V declares it (empty: the shader has none).
+  const std::vector<PushMember>& push_block() const { return push_block_; }
+  /// Throws naming the kernel, the struct and the first member that differ when `layout` is
+  /// not the shader's push block member for member; a layout once checked is not checked again.
+  void check_push(const PushLayout& layout);
   /// A descriptor set with `buffers` at bindings 0..n-1 (cached).
   VkDescriptorSet descriptor_set(const std::vector<const Buffer*>& buffers);
 
@@ -50,6 +57,8 @@ class Kernel {
   std::string name_;
   uint32_t bindings_ = 0;
   uint32_t local_size_[3] = {1, 1, 1};
+  std::vector<PushMember> push_block_;
+  const PushLayout* checked_push_ = nullptr;
   VkShaderModule module_ = VK_NULL_HANDLE;
   VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
   VkPipelineLayout layout_ = VK_NULL_HANDLE;

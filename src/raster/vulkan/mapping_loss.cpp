@@ -6,40 +6,19 @@
 
 #include <hierslam/error.h>
 
+#include "raster/vulkan/push_constants.h"
+
 namespace hierslam::vk {
 namespace {
 
 constexpr uint32_t kTile = 16;    // HS_ML_TILE
 constexpr int kRadius = 5;        // HS_ML_RADIUS: 11 taps, as losses_detail::kSsimRadius
+static_assert(2 * kRadius + 1 == kSsimTaps, "the push constants hold the SSIM window");
 constexpr double kSigma = 1.5;    // losses_detail::kSsimSigma
 constexpr uint32_t kReduceGroup = 256;
 // mapping_loss_reduce's strided loop runs groups / 256 iterations per invocation: keep it far
 // below quirks::kLavapipeLoopLimit (device_quirks.h; this is 2^20 tiles, 268 M pixels).
 constexpr uint64_t kMaxTiles = uint64_t(kReduceGroup) * 4096;
-
-// shaders/mapping_loss_forward.comp's push constants.
-struct ForwardPush {
-  uint32_t width, height;
-  uint32_t ssim;
-  float depth_grad;
-  float color_grad;
-  float window[11];
-};
-// shaders/mapping_loss_backward.comp's.
-struct BackwardPush {
-  uint32_t width, height;
-  float l1_grad;
-  float ssim_grad;
-  float window[11];
-};
-// shaders/mapping_loss_reduce.comp's.
-struct ReducePush {
-  uint32_t groups, slot;
-  float depth_mean;
-  float color_mean;
-  float ssim_weight;
-  float ssim_mean;
-};
 
 void require_floats(const Buffer& b, uint64_t floats, const char* what) {
   if (b.size() < floats * sizeof(float))
@@ -97,27 +76,27 @@ void MappingLoss::record(Batch& batch, const Buffer& color, const Buffer& depth,
   const float color_mean = float(cw * (1 - s) * inv_values);
   coef_.ensure(ssim ? size_t(9 * n * sizeof(float)) : sizeof(float));
 
-  ForwardPush fp{};
+  MappingLossForwardPush fp{};
   fp.width = uint32_t(width);
   fp.height = uint32_t(height);
   fp.ssim = ssim ? 1u : 0u;
   fp.depth_grad = depth_mean;
   fp.color_grad = color_mean;
-  for (int i = 0; i < 11; ++i) fp.window[i] = window_[i];
+  for (int i = 0; i < kSsimTaps; ++i) fp.window[i] = window_[i];
   batch.dispatch(forward_, {&color, &depth, &observed_color, &observed_depth, &grad_color, &grad_depth, &coef_, &partials_},
                  fp, uint32_t(gx), uint32_t(gy));
 
   if (ssim) {
-    BackwardPush bp{};
+    MappingLossBackwardPush bp{};
     bp.width = uint32_t(width);
     bp.height = uint32_t(height);
     bp.l1_grad = color_mean;
     bp.ssim_grad = float(cw * s * inv_values);
-    for (int i = 0; i < 11; ++i) bp.window[i] = window_[i];
+    for (int i = 0; i < kSsimTaps; ++i) bp.window[i] = window_[i];
     batch.dispatch(backward_, {&color, &observed_color, &coef_, &grad_color}, bp, uint32_t(gx), uint32_t(gy));
   }
 
-  ReducePush rp{};
+  LossReducePush rp{};
   rp.groups = n ? groups : 0u;
   rp.slot = slot;
   rp.depth_mean = depth_mean;

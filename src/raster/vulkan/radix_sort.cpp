@@ -31,9 +31,7 @@ void RadixSort::record(Batch& batch, Buffer& keys, Buffer& values, uint32_t coun
   Buffer* dst_v = &values_tmp_;
   const int n = passes(tiles);
   for (int p = 0; p < n; ++p) {
-    struct {
-      uint32_t count, blocks, word, shift;
-    } push{count, blocks, p < 8 ? 0u : 1u, 4u * uint32_t(p < 8 ? p : p - 8)};
+    const RadixSortPush push{count, blocks, p < 8 ? 0u : 1u, 4u * uint32_t(p < 8 ? p : p - 8)};
     batch.dispatch_items(histogram_, {src_k, &hist_}, push, uint64_t(blocks) * 256);
     scan_.record(batch, hist_, hist_, blocks * 16, blocks * 16);
     batch.dispatch_items(scatter_, {src_k, src_v, dst_k, dst_v, &hist_}, push, uint64_t(blocks) * 256);

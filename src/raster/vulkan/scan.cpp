@@ -20,15 +20,11 @@ void ScanStage::record_level(Batch& batch, const Buffer& in, Buffer& out, uint32
     sums_.push_back(std::make_unique<Buffer>(ctx_, "scan.block_sums." + std::to_string(sums_.size())));
   Buffer& sums = *sums_[level];
   sums.ensure(size_t(blocks) * 4);
-  struct {
-    uint32_t n_in, n_out;
-  } push{n_in, n_out};
+  const ScanBlocksPush push{n_in, n_out};
   batch.dispatch_items(blocks_, {&in, &out, &sums}, push, uint64_t(blocks) * 256);
   if (blocks == 1) return;
   record_level(batch, sums, sums, blocks, blocks, level + 1);
-  struct {
-    uint32_t n;
-  } add_push{n_out};
+  const ScanAddPush add_push{n_out};
   batch.dispatch_items(add_, {&out, &sums}, add_push, n_out);
 }
 

@@ -11,6 +11,8 @@
 
 #include <hierslam/error.h>
 
+#include "raster/vulkan/push_constants.h"
+
 namespace hierslam::vk {
 namespace {
 
@@ -42,38 +44,6 @@ constexpr uint64_t kLoopBudget = 48000;
 static_assert(kLoopBudget < quirks::kLavapipeLoopLimit);
 
 uint64_t ceil_div(uint64_t a, uint64_t b) { return (a + b - 1) / b; }
-
-struct PreparePush {
-  uint32_t dims, dims4, classes, stride4;
-};
-struct InterPush {
-  uint32_t pixels, dims, levels, classes, groups;
-  float scale;
-};
-// semantic_loss_cross_d* (register) and semantic_loss_cross_wide.
-struct CrossPush {
-  uint32_t pixels, dims, dims4, classes, groups, partial_base;
-  float scale;
-};
-struct CrossWidePush {
-  uint32_t pixels, dims, dims4, classes, pb, groups, partial_base;
-  float scale;
-};
-struct HeadPush {
-  uint32_t pixels, dims, dims4, classes, chunk_pixels, chunk_base, slots, accumulate;
-  float scale;
-};
-struct HeadWidePush {
-  uint32_t pixels, dims, dims4, classes, pb, cb2, nsub, chunk_base, slots, accumulate;
-  float scale;
-};
-struct HeadReducePush {
-  uint32_t dims, dims4, classes, slots;
-};
-struct ValuesPush {
-  uint32_t inter_groups, cross_base, cross_groups, slot;
-  float count;
-};
 
 void require_bytes(const Buffer& b, uint64_t bytes, const char* what, uint64_t count, const char* unit) {
   if (b.size() < bytes)
@@ -252,7 +222,7 @@ void SemanticLoss::record(Batch& batch, const Buffer& semantics, const Buffer& t
   if (counted == 0 || P == 0) {  // everything zero
     if (P) batch.fill(grad_semantics, 0u, P * D * sizeof(float));
     if (with_cross) batch.fill(head_grad, 0u, head_floats * sizeof(float));
-    ValuesPush vp{0, 0, 0, slot, 0.f};
+    SemanticValuesPush vp{0, 0, 0, slot, 0.f};
     batch.dispatch(values_, {&loss_partials_, &values}, vp, 1);
     return;
   }
@@ -262,7 +232,7 @@ void SemanticLoss::record(Batch& batch, const Buffer& semantics, const Buffer& t
   const float inter_scale = float(double(inter) / n), cross_scale = float(double(cross) / n);
 
   uint32_t gx, gy;
-  InterPush ip{uint32_t(P), uint32_t(D), uint32_t(tables_.level_offset.size()), uint32_t(K), pl.inter_groups,
+  SemanticInterPush ip{uint32_t(P), uint32_t(D), uint32_t(tables_.level_offset.size()), uint32_t(K), pl.inter_groups,
                inter_scale};
   batch.groups_for(inter_, P, gx, gy);
   batch.dispatch(inter_, {&semantics, &targets, &tables_buf_, &grad_semantics, &loss_partials_}, ip, gx, gy);
@@ -274,17 +244,17 @@ void SemanticLoss::record(Batch& batch, const Buffer& semantics, const Buffer& t
     const uint64_t per_slot = K * pl.dims4 * 4 + K;
     head_partials_.ensure(uint64_t(pl.slots) * per_slot * sizeof(float));
 
-    PreparePush pp{uint32_t(D), pl.dims4, uint32_t(K), stride4};
+    SemanticPreparePush pp{uint32_t(D), pl.dims4, uint32_t(K), stride4};
     batch.dispatch_items(prepare_, {&head, &w4_}, pp, K * stride4);
 
     batch.groups_for(*cross_, uint64_t(pl.cross_groups) * kGroup, gx, gy);
     const std::initializer_list<const Buffer*> cross_buffers = {&semantics, &targets,        &head,          &w4_,
                                                                 &grad_semantics, &stats_, &loss_partials_};
     if (vec4s_) {
-      CrossPush cp{uint32_t(P), uint32_t(D), pl.dims4, uint32_t(K), pl.cross_groups, pl.inter_groups, cross_scale};
+      SemanticCrossPush cp{uint32_t(P), uint32_t(D), pl.dims4, uint32_t(K), pl.cross_groups, pl.inter_groups, cross_scale};
       batch.dispatch(*cross_, cross_buffers, cp, gx, gy);
     } else {
-      CrossWidePush cp{uint32_t(P),        uint32_t(D),     pl.dims4,   uint32_t(K),
+      SemanticCrossWidePush cp{uint32_t(P),        uint32_t(D),     pl.dims4,   uint32_t(K),
                        pl.pb,              pl.cross_groups, pl.inter_groups, cross_scale};
       batch.dispatch(*cross_, cross_buffers, cp, gx, gy);
     }
@@ -294,20 +264,20 @@ void SemanticLoss::record(Batch& batch, const Buffer& semantics, const Buffer& t
     for (uint32_t base = 0; base < pl.chunks; base += pl.slots) {
       const uint32_t n = std::min(pl.slots, pl.chunks - base), accumulate = base > 0 ? 1u : 0u;
       if (vec4s_) {
-        HeadPush hp{uint32_t(P), uint32_t(D), pl.dims4, uint32_t(K), pl.chunk_pixels,
+        SemanticHeadPush hp{uint32_t(P), uint32_t(D), pl.dims4, uint32_t(K), pl.chunk_pixels,
                     base,        pl.slots,    accumulate, cross_scale};
         batch.dispatch(*head_, head_buffers, hp, n, pl.class_blocks);
       } else {
-        HeadWidePush hp{uint32_t(P), uint32_t(D), pl.dims4,   uint32_t(K), pl.pb, pl.cb2,
+        SemanticHeadWidePush hp{uint32_t(P), uint32_t(D), pl.dims4,   uint32_t(K), pl.pb, pl.cb2,
                         pl.nsub,     base,        pl.slots, accumulate,  cross_scale};
         batch.dispatch(*head_, head_buffers, hp, n, pl.class_blocks);
       }
     }
-    HeadReducePush rp{uint32_t(D), pl.dims4, uint32_t(K), pl.slots};
+    SemanticHeadReducePush rp{uint32_t(D), pl.dims4, uint32_t(K), pl.slots};
     batch.dispatch_items(head_reduce_, {&head_partials_, &head_grad}, rp, head_floats);
   }
 
-  ValuesPush vp{pl.inter_groups, pl.inter_groups, pl.cross_groups, slot, float(counted)};
+  SemanticValuesPush vp{pl.inter_groups, pl.inter_groups, pl.cross_groups, slot, float(counted)};
   batch.dispatch(values_, {&loss_partials_, &values}, vp, 1);
 }
 

@@ -25,7 +25,7 @@ class VulkanRasterizer final : public Rasterizer {
 
   RenderResult forward(const GaussianMap& map, const Camera& camera,
                        const RasterSettings& settings) override {
-    const vk::CameraPush cam = vk::camera_push(camera, settings);
+    const vk::CameraBlock cam = vk::camera_push(camera, settings);
     map_->sync(map);
     // Reuse the buffers of a state whose result has been dropped (a frame loop keeps at most
     // the previous one alive while rendering the next).
@@ -86,8 +86,8 @@ class VulkanRasterizer final : public Rasterizer {
     // backend's own scratch, so handing them out mutable is safe.
     auto* state = dynamic_cast<const vk::VulkanState*>(fwd.state.get());
     if (!state) throw Error(std::string("rasterizer ") + what + ": the forward result is not from the vulkan backend");
-    const vk::CameraPush cam = vk::camera_push(camera, settings);
-    if (state->N != map.size() || state->width != int(cam.width) || state->height != int(cam.height))
+    const vk::CameraBlock cam = vk::camera_push(camera, settings);
+    if (state->N != map.size() || state->width != int(cam.size.x) || state->height != int(cam.size.y))
       throw Error(std::string("rasterizer ") + what + ": map or image size changed since the forward pass");
     // No map sync here: the interface requires the map of the forward pass, which is on the
     // device already (a sync would cost a comparison of the whole map per call).
