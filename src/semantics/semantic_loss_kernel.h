@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "semantics/semantic_vjp.h"
+
 namespace hierslam::semantics_detail {
 
 // Pixels per chunk and chunks per wave: every chunk sums its own pixels in order, the chunks of
@@ -37,37 +39,107 @@ inline void check_inputs(const ClassTree& tree, const LinearHead& head, const Im
                 " -> " + std::to_string(tree.num_classes()));
 }
 
+// What every pixel's loss reads: the tree's codes and level blocks, F in Real (W, K x D rows,
+// and W^T, D x K, so that both the logits over K and dL/dh over D run along contiguous memory),
+// and the terms' scales (weight / N: the losses are means over the N counted pixels).
+template <typename Real>
+struct LossTables {
+  int D = 0, L = 0, K = 0;
+  std::vector<int> code;          // K x L: class k's sibling index per level
+  std::vector<int> offset, size;  // per level: the block of the embedding
+  bool cross = false;
+  std::vector<Real> W, WT, b;
+  Real inter_scale = 0, cross_scale = 0;
+
+  LossTables(const ClassTree& tree, const LinearHead& head, SemanticLossWeights weights, long long N)
+      : D(tree.dims()), L(tree.num_levels()), K(tree.num_classes()), cross(weights.cross != 0) {
+    code.resize(static_cast<size_t>(K) * L);
+    for (int k = 0; k < K; ++k) {
+      const std::vector<int> c = tree.class_code(k);
+      std::copy(c.begin(), c.end(), code.begin() + static_cast<size_t>(k) * L);
+    }
+    for (int l = 0; l < L; ++l) {
+      offset.push_back(tree.level_offset(l));
+      size.push_back(tree.level_size(l));
+    }
+    if (N > 0) {
+      inter_scale = Real(weights.inter / double(N));
+      cross_scale = Real(weights.cross / double(N));
+    }
+    if (cross) {
+      W.assign(head.weights(), head.weights() + static_cast<size_t>(K) * D);
+      WT.resize(W.size());
+      for (int j = 0; j < K; ++j)
+        for (int d = 0; d < D; ++d) WT[static_cast<size_t>(d) * K + j] = W[static_cast<size_t>(j) * D + d];
+      b.assign(head.bias(), head.bias() + K);
+    }
+  }
+};
+
+// Per-thread scratch of pixel_loss: the embedding, the logits, the softmax / G (sized for the
+// widest level block or K) and dL/dh.
+template <typename Real>
+struct PixelScratch {
+  std::vector<Real> h, z, g, dh;
+  explicit PixelScratch(const LossTables<Real>& t)
+      : h(t.D), z(std::max(t.K, 1)), g(std::max(t.K, t.D)), dh(t.D) {}
+};
+
+// One counted pixel of class k with embedding hp: adds its L_inter and L_cross to the sums and
+// leaves dL/dh in scratch.dh; F's gradient is added to (dW, db) when they are given.
+//   L_inter = sum over levels of CE(softmax(h's block), the class's code at that level)
+//   L_cross = CE(softmax(W h + b), k)
+template <typename Real>
+void pixel_loss(const LossTables<Real>& t, const float* hp, int k, PixelScratch<Real>& x, double& s_inter,
+                double& s_cross, Real* dW, Real* db) {
+  for (int d = 0; d < t.D; ++d) {
+    x.h[d] = Real(hp[d]);
+    x.dh[d] = Real(0);
+  }
+  for (int l = 0; l < t.L; ++l) {
+    const Real* zl = x.h.data() + t.offset[l];
+    const int n = t.size[l], target = t.code[static_cast<size_t>(k) * t.L + l];
+    Real m;
+    const Real s = vjp::shifted_exp(zl, n, x.g.data(), m);
+    s_inter += vjp::softmax_cross_entropy(zl, target, m, s);
+    vjp::vjp_softmax_cross_entropy_add(x.g.data(), Real(1) / s, n, target, t.inter_scale,
+                                       x.dh.data() + t.offset[l]);
+  }
+  if (!t.cross) return;
+  vjp::linear(t.WT.data(), t.b.data(), x.h.data(), t.K, t.D, x.z.data());
+  Real m;
+  const Real s = vjp::shifted_exp(x.z.data(), t.K, x.g.data(), m);
+  s_cross += vjp::softmax_cross_entropy(x.z.data(), k, m, s);
+  vjp::vjp_softmax_cross_entropy_in_place(x.g.data(), s, t.K, k, t.cross_scale);  // G = dL/dz
+  vjp::vjp_linear_add(t.W.data(), x.h.data(), x.g.data(), t.K, t.D, x.dh.data(), dW, db);
+}
+
+// The losses over the image and their gradients. Pixels are summed in chunks of kChunkPixels,
+// each chunk in pixel order; a wave of kWaveChunks chunks runs in parallel (F's gradient into
+// one buffer per chunk) and the chunks are then added in order: the result does not depend on
+// the number of threads.
 template <typename Real>
 SemanticLossValue semantic_loss_impl(const ClassTree& tree, const LinearHead& head, const ImageF& semantics,
                                      const ImageI32& labels, SemanticLossWeights weights,
                                      const SemanticLossOptions& options, const ImageU8* mask,
                                      ImageF* grad_semantics, LinearHead::Gradient* grad_head) {
   check_inputs(tree, head, semantics, labels, weights, mask);
-  const int D = tree.dims(), L = tree.num_levels(), K = tree.num_classes();
-  const bool cross = weights.cross != 0;
+  const int D = tree.dims(), K = tree.num_classes();
   const long long P = static_cast<long long>(semantics.pixels());
 
   // The class index of each counted pixel, -1 for the others; N of them.
   size_t counted = 0;
   const std::vector<int32_t> target = semantic_targets(tree, labels, options, mask, &counted).data;
   const long long N = static_cast<long long>(counted);
-  // Per class the code (sibling index per level) and the level blocks' offsets and sizes.
-  std::vector<int> code(static_cast<size_t>(K) * L), offset(L), size(L);
-  for (int k = 0; k < K; ++k) {
-    const std::vector<int> c = tree.class_code(k);
-    std::copy(c.begin(), c.end(), code.begin() + static_cast<size_t>(k) * L);
-  }
-  for (int l = 0; l < L; ++l) {
-    offset[l] = tree.level_offset(l);
-    size[l] = tree.level_size(l);
-  }
+  const LossTables<Real> tables(tree, head, weights, N);
 
   if (grad_semantics) *grad_semantics = ImageF(semantics.width, semantics.height, D);
+  const bool head_grads = grad_head && tables.cross;
   std::vector<double> grad_w, grad_b;
   if (grad_head) {
     grad_head->weights.assign(static_cast<size_t>(K) * D, 0.0f);
     grad_head->bias.assign(K, 0.0f);
-    if (cross) {
+    if (head_grads) {
       grad_w.assign(static_cast<size_t>(K) * D, 0.0);
       grad_b.assign(K, 0.0);
     }
@@ -76,25 +148,8 @@ SemanticLossValue semantic_loss_impl(const ClassTree& tree, const LinearHead& he
   value.pixels = static_cast<size_t>(N);
   if (N == 0) return value;
 
-  // Mean over the N counted pixels, times the term's weight: the scales of dL/dz.
-  const Real inter_scale = Real(weights.inter / double(N));
-  const Real cross_scale = Real(weights.cross / double(N));
-  const float* Wf = head.weights();
-  const float* bf = head.bias();
-  // F's parameters in Real: W (K x D rows) and also W^T (D x K), so that both the logits
-  // (over K) and dL/dh (over D) run along contiguous memory; b.
-  std::vector<Real> Wr, WTr, br;
-  if (cross) {
-    Wr.assign(Wf, Wf + static_cast<size_t>(K) * D);
-    WTr.resize(Wr.size());
-    for (int j = 0; j < K; ++j)
-      for (int d = 0; d < D; ++d) WTr[static_cast<size_t>(d) * K + j] = Wr[static_cast<size_t>(j) * D + d];
-    br.assign(bf, bf + K);
-  }
-
   const long long chunks = (P + kChunkPixels - 1) / kChunkPixels;
   std::vector<double> inter_sum(chunks, 0.0), cross_sum(chunks, 0.0);
-  const bool head_grads = grad_head && cross;
   const size_t wave = static_cast<size_t>(std::min(kWaveChunks, chunks));
   std::vector<Real> wave_w(head_grads ? wave * K * D : 0);
   std::vector<Real> wave_b(head_grads ? wave * K : 0);
@@ -105,8 +160,7 @@ SemanticLossValue semantic_loss_impl(const ClassTree& tree, const LinearHead& he
     std::fill(wave_b.begin(), wave_b.end(), Real(0));
 #pragma omp parallel
     {
-      // g: the softmax / G, sized for the widest level block or K.
-      std::vector<Real> h(D), z(std::max(K, 1)), g(std::max(K, D)), dh(D);
+      PixelScratch<Real> scratch(tables);
 #pragma omp for schedule(dynamic, 1)
       for (long long c = first; c < last; ++c) {
         Real* cw = head_grads ? wave_w.data() + static_cast<size_t>(c - first) * K * D : nullptr;
@@ -116,61 +170,11 @@ SemanticLossValue semantic_loss_impl(const ClassTree& tree, const LinearHead& he
         for (long long p = c * kChunkPixels; p < p_end; ++p) {
           const int k = target[p];
           if (k < 0) continue;  // unlabelled: no loss, zero gradient
-          const float* hp = semantics.data.data() + static_cast<size_t>(p) * D;
-          for (int d = 0; d < D; ++d) {
-            h[d] = Real(hp[d]);
-            dh[d] = Real(0);
-          }
-
-          // L_inter: per level, CE(softmax(z), t) = logsumexp(z) - z_t over the block's slots.
-          // Softmax CE: dL/dz_i = p_i - [i = t], times w1 / N.
-          for (int l = 0; l < L; ++l) {
-            const Real* zl = h.data() + offset[l];
-            const int n = size[l], t = code[static_cast<size_t>(k) * L + l];
-            Real* e = g.data();  // exp(z - max), reused as the softmax
-            Real m = zl[0];
-            for (int i = 1; i < n; ++i) m = std::max(m, zl[i]);
-            Real s = 0;
-            for (int i = 0; i < n; ++i) s += (e[i] = std::exp(zl[i] - m));
-            s_inter += double(m + std::log(s) - zl[t]);
-            const Real inv = Real(1) / s;
-            for (int i = 0; i < n; ++i) dh[offset[l] + i] += inter_scale * (e[i] * inv - Real(i == t));
-          }
-
-          if (cross) {
-            // Linear: z = W h + b (K logits), z_j = b_j + sum_d W_jd h_d added in d order.
-            for (int j = 0; j < K; ++j) z[j] = br[j];
-            for (int d = 0; d < D; ++d) {
-              const Real hd = h[d];
-              const Real* wt = WTr.data() + static_cast<size_t>(d) * K;
-              for (int j = 0; j < K; ++j) z[j] += hd * wt[j];
-            }
-            // L_cross = logsumexp(z) - z_k. Softmax CE: G = dL/dz = (q - onehot(k)) * w2 / N.
-            Real m = z[0];
-            for (int j = 1; j < K; ++j) m = std::max(m, z[j]);
-            Real s = 0;
-            for (int j = 0; j < K; ++j) s += (g[j] = std::exp(z[j] - m));
-            s_cross += double(m + std::log(s) - z[k]);
-            const Real q_scale = cross_scale / s;
-            for (int j = 0; j < K; ++j) g[j] *= q_scale;  // q_j * w2 / N
-            g[k] -= cross_scale;
-            // Linear D = W X + b with G = dL/dD: dL/dX = W^T G (into dL/dh),
-            // dL/dW = G X^T (row j += G_j h), dL/db = G.
-            for (int j = 0; j < K; ++j) {
-              const Real gj = g[j];
-              const Real* w = Wr.data() + static_cast<size_t>(j) * D;
-              for (int d = 0; d < D; ++d) dh[d] += gj * w[d];
-              if (cw) {
-                Real* row = cw + static_cast<size_t>(j) * D;
-                for (int d = 0; d < D; ++d) row[d] += gj * h[d];
-                cb[j] += gj;
-              }
-            }
-          }
-
+          pixel_loss(tables, semantics.data.data() + static_cast<size_t>(p) * D, k, scratch, s_inter, s_cross,
+                     cw, cb);
           if (grad_semantics) {
             float* out = grad_semantics->data.data() + static_cast<size_t>(p) * D;
-            for (int d = 0; d < D; ++d) out[d] = static_cast<float>(dh[d]);
+            for (int d = 0; d < D; ++d) out[d] = static_cast<float>(scratch.dh[d]);
           }
         }
         inter_sum[c] = s_inter;
@@ -194,7 +198,7 @@ SemanticLossValue semantic_loss_impl(const ClassTree& tree, const LinearHead& he
     total_cross += cross_sum[c];
   }
   value.inter = total_inter / double(N);
-  value.cross = cross ? total_cross / double(N) : 0.0;
+  value.cross = tables.cross ? total_cross / double(N) : 0.0;
   value.total = weights.inter * value.inter + weights.cross * value.cross;
   if (head_grads) {
     for (size_t i = 0; i < grad_w.size(); ++i) grad_head->weights[i] = static_cast<float>(grad_w[i]);
