@@ -6,6 +6,7 @@
 // HS_SL_HEAD_BODY, then include this file).
 #ifndef HS_SEMANTIC_LOSS_GLSL
 #define HS_SEMANTIC_LOSS_GLSL
+#include "semantic_vjp.glsl"
 
 // Workgroups of 256 invocations (semantic_loss_head_d*: 64).
 #define HS_SL_GROUP 256u
@@ -136,22 +137,18 @@ void main() {
         w[q] = w4[row + q];
         z += dot(w[q], h[q]);
       }
-      // z > M: rescale by exp(M - z), the new term is 1; else the new term is exp(z - M).
-      const float d = exp(-abs(z - m));
-      const bool larger = z > m;
-      const float f = larger ? d : 1.0, e = larger ? 1.0 : d;
-      m = larger ? z : m;
-      s = s * f + e;
+      float f, e;
+      online_softmax_add(z, m, s, f, e);
       [[unroll]] for (uint q = 0u; q < HS_SL_C; ++q) acc[q] = acc[q] * f + e * w[q];
       if (j == uint(k)) zk = z;
     }
     const float qs = pc.scale / s;
     stats[p] = vec2(m, qs);
-    loss = m + log(s) - zk;
+    loss = softmax_cross_entropy(m, s, zk);
     const uint krow = uint(k) * HS_SL_C;
     [[unroll]] for (uint q = 0u; q < HS_SL_C; ++q) {
       if (q < pc.dims4) {
-        const vec4 dh = acc[q] * qs - pc.scale * w4[krow + q];
+        const vec4 dh = vjp_linear_softmax_cross_entropy(acc[q], qs, pc.scale, w4[krow + q]);
         const uint at = base + 4u * q, left = pc.dims - 4u * q;
         grad[at] += dh.x;
         if (left > 1u) grad[at + 1u] += dh.y;
@@ -234,8 +231,7 @@ void main() {
     }
     float z = b;
     [[unroll]] for (uint q = 0u; q < HS_SL_C; ++q) z += dot(w[q], h[q]);
-    float G = exp(z - st.x) * st.y;  // q_j w_cross / N
-    if (jj == uint(k)) G -= pc.scale;
+    const float G = vjp_softmax_cross_entropy_scaled(exp(z - st.x), st.y, jj == uint(k), pc.scale);
     [[unroll]] for (uint q = 0u; q < HS_SL_C; ++q) acc[q] += G * h[q];
     acc_b += G;
   }

@@ -134,7 +134,7 @@ void main() {
     sh_qs[li] = qs;
     const uint p = p0 + li;
     if (p < pc.pixels) stats[p] = vec2(M, qs);
-    sh_loss[li] = sh_k[li] >= 0 ? M + log(S) - sh_zk[li] : 0.0;
+    sh_loss[li] = sh_k[li] >= 0 ? softmax_cross_entropy(M, S, sh_zk[li]) : 0.0;
   }
   barrier();
   if (li == 0u) {
@@ -163,8 +163,7 @@ void main() {
       if (pb < pc.pb && j < K) {
         const int k = sh_k[pb];
         if (k >= 0) {
-          G = exp(z[r] - sh_mx[pb]) * sh_qs[pb];  // q_j w_cross / N
-          if (int(j) == k) G -= pc.scale;
+          G = vjp_softmax_cross_entropy_scaled(exp(z[r] - sh_mx[pb]), sh_qs[pb], int(j) == k, pc.scale);
         }
       }
       sh_z[pb * HS_SL_CB + cb] = G;

@@ -108,8 +108,7 @@ void main() {
         const int k = sh_k[pb];
         float G = 0.0;
         if (j0 + c < K && k >= 0) {
-          G = exp(z - sh_mx[pb]) * sh_qs[pb];  // q_j w_cross / N
-          if (int(j) == k) G -= pc.scale;
+          G = vjp_softmax_cross_entropy_scaled(exp(z - sh_mx[pb]), sh_qs[pb], int(j) == k, pc.scale);
         }
         sh_g[i] = G;
       }

@@ -59,12 +59,12 @@ void main() {
         for (uint i = 1u; i < n; ++i) m = max(m, semantics[b + i]);
         float s = 0.0;
         for (uint i = 0u; i < n; ++i) s += exp(semantics[b + i] - m);
-        loss += m + log(s) - semantics[b + t];
+        loss += softmax_cross_entropy(m, s, semantics[b + t]);
         const float inv = 1.0 / s;
         // Blocks may overlap (the CPU adds): the writes of one invocation to its own pixel are
         // ordered, so read back what this invocation wrote.
         for (uint i = 0u; i < n; ++i)
-          grad[b + i] += pc.scale * (exp(semantics[b + i] - m) * inv - (i == t ? 1.0 : 0.0));
+          grad[b + i] += vjp_softmax_cross_entropy(exp(semantics[b + i] - m), inv, i == t, pc.scale);
       }
     }
   }
