@@ -1,4 +1,4 @@
-// Shared by the mapping loss's shaders (mapping_loss_*.comp, host: raster/vulkan/mapping_loss.h):
+// Shared by the mapping loss's shaders (mapping_loss_*.comp, host: train/vulkan/mapping_loss.h):
 // the tile geometry of the SSIM filters and the SSIM constants of src/losses/ssim_loss.cpp.
 #ifndef HS_MAPPING_LOSS_GLSL
 #define HS_MAPPING_LOSS_GLSL

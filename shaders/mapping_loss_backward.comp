@@ -1,5 +1,5 @@
 #version 450
-// The colour gradient of the mapping loss with SSIM (raster/vulkan/mapping_loss.h), after
+// The colour gradient of the mapping loss with SSIM (train/vulkan/mapping_loss.h), after
 // mapping_loss_forward.comp left the coefficients a = dS/dmu_x, b = dS/dm_xx, c = dS/dm_xy of
 // every pixel and channel in `coef` (planar, coef[(3 ch + k) W H + p]).
 //

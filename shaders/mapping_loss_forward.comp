@@ -1,5 +1,5 @@
 #version 450
-// The forward half of the mapping loss (raster/vulkan/mapping_loss.h; the CPU's
+// The forward half of the mapping loss (train/vulkan/mapping_loss.h; the CPU's
 // depth_l1_loss, l1_loss and mean_ssim of src/losses/, combined as src/slam/mapping/
 // optimize_map.cpp does). One 16 x 16 workgroup per tile of pixels, one invocation per pixel:
 //

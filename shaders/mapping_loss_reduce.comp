@@ -1,5 +1,5 @@
 #version 450
-// The mapping loss's value (raster/vulkan/mapping_loss.h) from the per-workgroup partial sums
+// The mapping loss's value (train/vulkan/mapping_loss.h) from the per-workgroup partial sums
 // of mapping_loss_forward.comp (partials[3 g + k]: depth L1, colour L1, SSIM dissimilarity
 // sum_c (1 - S)), written to loss_values[slot]:
 //   L = depth_mean sum_depth + color_mean sum_color + ssim_weight (ssim_mean sum_dissim)

@@ -1,4 +1,4 @@
-// Shared by shaders/semantic_loss*.comp (raster/vulkan/semantic_loss.h): the block sizes, which
+// Shared by shaders/semantic_loss*.comp (train/vulkan/semantic_loss.h): the block sizes, which
 // the host (semantic_loss.cpp) repeats, the staging of a sub-block of embeddings (the wide
 // kernels), and the bodies of the register kernels semantic_loss_cross_d<4C> and
 // semantic_loss_head_d<4C> (C = 4, 8, .., 32 vec4: semantic_loss_{cross,head}_registers.comp,

@@ -1,5 +1,5 @@
 #version 450
-// The hierarchical semantic loss (raster/vulkan/semantic_loss.h), step 2 with the cross term,
+// The hierarchical semantic loss (train/vulkan/semantic_loss.h), step 2 with the cross term,
 // for wide embeddings (D > 128; narrower ones use the register kernels semantic_loss_cross_d*,
 // see semantic_loss.glsl): L_cross per pixel and its part of dL/dh, the twin of the `cross`
 // branch of semantics_detail::semantic_loss_impl (src/semantics/semantic_loss_kernel.h). Any

@@ -1,5 +1,5 @@
 #version 450
-// The hierarchical semantic loss (raster/vulkan/semantic_loss.h), step 4 with the cross term:
+// The hierarchical semantic loss (train/vulkan/semantic_loss.h), step 4 with the cross term:
 // F's gradient from the slots of semantic_loss_head_d* / _wide, added in slot order (fixed, no atomics):
 //   head_grad[j D + d] = dL/dW_jd = sum_s partials[s][j][d],
 //   head_grad[K D + j] = dL/db_j  = sum_s bias_partials[s][j],

@@ -1,5 +1,5 @@
 #version 450
-// The hierarchical semantic loss (raster/vulkan/semantic_loss.h), step 3 with the cross term,
+// The hierarchical semantic loss (train/vulkan/semantic_loss.h), step 3 with the cross term,
 // for wide embeddings (D > 128; narrower ones use semantic_loss_head_d*, see
 // semantic_loss.glsl): F's gradient. Linear D = W X + b with G = dL/dD: dL/dW = G X^T, dL/db = G, i.e. over the
 // counted pixels p

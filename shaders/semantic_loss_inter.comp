@@ -1,5 +1,5 @@
 #version 450
-// The hierarchical semantic loss (raster/vulkan/semantic_loss.h), step 1: L_inter and its
+// The hierarchical semantic loss (train/vulkan/semantic_loss.h), step 1: L_inter and its
 // gradient, the twin of the level loop of semantics_detail::semantic_loss_impl
 // (src/semantics/semantic_loss_kernel.h). One invocation per pixel p with target class k >= 0:
 // per level l, z = block l of h_p (n_l channels from offset_l), t = code[k][l],

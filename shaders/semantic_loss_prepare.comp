@@ -1,5 +1,5 @@
 #version 450
-// The hierarchical semantic loss (raster/vulkan/semantic_loss.h), step 0 with the cross term:
+// The hierarchical semantic loss (train/vulkan/semantic_loss.h), step 0 with the cross term:
 // F's weights W (K x D row-major, the head buffer's first K D floats, as LinearHead::weights())
 // copied to vec4 rows of `stride4` vec4, w4[j stride4 + q] = (W[j][4q], ..., W[j][4q + 3]),
 // zeros past D (the register kernels' rows are padded to their fixed C >= D4), so that the

@@ -1,5 +1,5 @@
 #version 450
-// The hierarchical semantic loss (raster/vulkan/semantic_loss.h), last step: the two loss
+// The hierarchical semantic loss (train/vulkan/semantic_loss.h), last step: the two loss
 // values from the per-workgroup sums of semantic_loss_inter.comp (partials[0 .. inter_groups))
 // and semantic_loss_cross_d* / _wide (partials[cross_base .. cross_base + cross_groups)):
 //   values[slot]     = mean L_inter = (sum of the per-pixel sum_l CE) / N,

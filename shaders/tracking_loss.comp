@@ -1,6 +1,6 @@
 #version 450
 // The tracking loss of src/slam/tracking/tracking_loss.cpp (tracking_loss) on the device, for
-// a PoseObjective (raster/vulkan/device_pose_objective.h): per pixel with observed depth
+// a PoseObjective (train/vulkan/device_pose_objective.h): per pixel with observed depth
 // d_obs > 0 (valid) whose rendered silhouette exceeds the threshold (masked),
 //   l = w_depth |d - d_obs| + w_color sum_c |c - c_obs|,
 // and its gradient with the mask held fixed: dl/dd = w_depth sign(d - d_obs), dl/dc = w_color

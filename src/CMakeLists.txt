@@ -16,8 +16,9 @@ add_subdirectory(eval)
 add_subdirectory(synth)
 add_subdirectory(optim)
 add_subdirectory(semantics)
+add_subdirectory(train)
 add_subdirectory(slam)
 
 add_library(hierslam INTERFACE)
 target_link_libraries(hierslam INTERFACE
-  hierslam_core hierslam_raster hierslam_losses hierslam_eval hierslam_io hierslam_synth hierslam_optim hierslam_semantics hierslam_slam)
+  hierslam_core hierslam_raster hierslam_losses hierslam_eval hierslam_io hierslam_synth hierslam_optim hierslam_semantics hierslam_train hierslam_slam)

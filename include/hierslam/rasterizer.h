@@ -9,7 +9,6 @@
 // alpha < 1/255 are skipped, blending stops before the transmittance T would drop below 1e-4,
 // Gaussians whose camera-space z is below `near_plane` are culled. Background is zero.
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -92,121 +91,6 @@ struct PoseJacobian {
   const float* at(int x, int y) const { return &image.at(x, y, 0); }
 };
 
-/// The mapping loss of one view (README "Mapping"), with D the rendered depth, C the colour:
-///   depth * mean over valid-depth pixels |D - D_obs|
-///   + color * ((1 - ssim) * mean |C - C_obs| + ssim * (1 - mean SSIM(C, C_obs)))
-/// (valid depth: D_obs > 0 and finite; SSIM as losses.h's mean_ssim).
-struct MapLossWeights {
-  double depth = 1.0, color = 0.5, ssim = 0.2;
-};
-
-/// Adam over the five parameter groups, each with its own step size (optim::Adam's update).
-struct MapAdamSettings {
-  double lr_means = 1e-4, lr_log_radii = 1e-3, lr_colors = 2.5e-3, lr_opacity = 0.05,
-         lr_semantics = 0.05;
-  double beta1 = 0.9, beta2 = 0.999, eps = 1e-15;
-};
-
-/// The semantic term of a mapping iteration: given the rendered semantic channels (W x H x D)
-/// it returns its loss and writes dL/d(semantics) (W x H x D) into `grad`.
-using SemanticLossFn = std::function<double(const ImageF& semantics, ImageF* grad)>;
-
-/// What an optimizer needs of a class tree to compute the hierarchical semantic loss itself
-/// (semantics.h's semantic_loss; slam fills it from the ClassTree).
-struct SemanticLossTables {
-  int dims = 0;                       ///< D
-  int classes = 0;                    ///< K
-  std::vector<int32_t> level_offset;  ///< per level: the first channel of its block
-  std::vector<int32_t> level_size;    ///< per level: the channels of its block
-  std::vector<int32_t> class_code;    ///< K x levels: class k's target within each block
-};
-
-/// One iteration's semantic term for an optimizer that computes it: L = inter * mean L_inter
-/// + cross * mean L_cross over the view's counted pixels (semantics.h).
-struct SemanticTerm {
-  double inter = 0, cross = 0;
-  /// F's parameters, K x D weights (row k = class k) then K biases; read when cross != 0.
-  const float* head = nullptr;
-};
-
-/// What the semantic term gave.
-struct SemanticTermResult {
-  double inter = 0, cross = 0;   ///< the unweighted means (SemanticLossValue's)
-  size_t pixels = 0;             ///< the view's counted pixels
-  std::vector<float> head_grad;  ///< dL/dW (K x D) then dL/db (K), when cross != 0
-};
-
-/// Map optimisation over a set of views with fixed cameras: the loop of a mapping step.
-/// Implementations keep what they can where the backend computes (the Vulkan one keeps the
-/// views, the parameters, their gradients and Adam's moments on the device between
-/// iterations, and sends nothing bigger than a few counters each iteration, unless a semantic
-/// loss is given: its image and gradient cross over). Iterations and prunes act on the
-/// optimizer's own copy of the map; finish() writes it back.
-class MapOptimizer {
- public:
-  virtual ~MapOptimizer() = default;
-  /// Adds a view the iterations may use (colour W x H x 3, depth W x H x 1 in metres, 0 or
-  /// NaN where there is none, taken with `camera`); returns its index. The images must stay
-  /// alive until finish() (the host optimizer reads them in place; a device one copies them).
-  virtual int add_view(const ImageF& color, const ImageF& depth, const Camera& camera) = 0;
-  /// One iteration on view `view`: render, loss and its gradient, backward, one Adam step of
-  /// every group (the semantic group only when the settings render semantics). With
-  /// `semantic_loss`, the semantic channels go through it and its loss and gradient are added.
-  /// Returns the iteration's loss (MapLossWeights' terms + the semantic loss).
-  virtual double iterate(int view, const SemanticLossFn& semantic_loss = {}) = 0;
-  /// Removes the Gaussians with opacity logit < max_opacity_logit, log radius >
-  /// max_log_radius, or a mean (any coordinate) or log radius that is not finite, with their Adam moments,
-  /// keeping the order of the others. Returns how many it removed; `removed` (may be null)
-  /// gets a flag per Gaussian before the prune, 1 where it was removed.
-  virtual size_t prune(float max_opacity_logit, float max_log_radius,
-                       std::vector<unsigned char>* removed = nullptr) = 0;
-  /// Gaussians in the optimizer's copy of the map.
-  virtual size_t size() const = 0;
-
-  /// Whether this optimizer computes the semantic loss itself (set_semantic_loss,
-  /// set_view_targets, iterate_with_semantics; the Vulkan one does, on the device). The
-  /// others throw from those three: give iterate() a SemanticLossFn instead.
-  virtual bool computes_semantic_loss() const { return false; }
-  /// The tree of the semantic loss (dims must be the map's).
-  virtual void set_semantic_loss(const SemanticLossTables& tables);
-  /// View `view`'s per-pixel class indices (W x H x 1, -1 = not counted; semantics.h's
-  /// semantic_targets) and how many are counted.
-  virtual void set_view_targets(int view, const ImageI32& targets, size_t counted);
-  /// iterate() with the semantic term computed by the optimizer on the view's targets; its
-  /// loss (inter * mean L_inter + cross * mean L_cross) is part of the result, `result`
-  /// (may be null) gets the means and F's gradient.
-  virtual double iterate_with_semantics(int view, const SemanticTerm& term, SemanticTermResult* result);
-  /// Writes the optimised map into `map` (resized to size()).
-  virtual void finish(GaussianMap& map) = 0;
-};
-
-/// The tracking loss of one frame (tracking.h's tracking_loss): over the pixels with observed
-/// depth > 0 whose rendered silhouette exceeds silhouette_threshold (the mask is held fixed
-/// for the gradient), the sum of depth |D - D_obs| + color sum_c |C - C_obs|.
-struct PoseLossWeights {
-  double depth = 1.0, color = 0.5, silhouette_threshold = 0.99;
-};
-
-/// The tracking loss at one pose.
-struct PoseLoss {
-  double value = 0;
-  size_t masked_pixels = 0;  ///< pixels counted
-  size_t valid_pixels = 0;   ///< pixels with observed depth > 0
-  /// dL/dxi of the left update T_cw <- exp(xi^) T_cw (translation first), when asked for.
-  Vec6 gradient = Vec6::Zero();
-};
-
-/// The tracking loss of one frame against a fixed map as a function of the camera pose: what
-/// a first-order tracker evaluates each iteration. The Vulkan one keeps the frame, the render
-/// and the gradients on the device and reads back the loss, two counts and the 6 gradient
-/// values.
-class PoseObjective {
- public:
-  virtual ~PoseObjective() = default;
-  /// The loss at `world_to_camera` and, with `gradient`, its gradient.
-  virtual PoseLoss evaluate(const Mat4& world_to_camera, bool gradient) = 0;
-};
-
 class Rasterizer {
  public:
   virtual ~Rasterizer() = default;
@@ -225,30 +109,6 @@ class Rasterizer {
   /// Bytes this backend has moved between host and device memory so far (0 for the CPU
   /// backend): what a discrete GPU sends over the bus, for benchmarks and tests.
   virtual uint64_t transferred_bytes() const { return 0; }
-  /// A PoseObjective of `map` against the frame (colour W x H x 3, depth W x H x 1, taken
-  /// with `intrinsics`) that runs on this backend's device, or nullptr when the backend has
-  /// none (slam's host objective serves it). Until it is destroyed it owns the backend's
-  /// resident map: use this rasterizer for nothing else in between. The images must stay alive
-  /// while it is.
-  virtual std::unique_ptr<PoseObjective> device_pose_objective(const GaussianMap& map,
-                                                               const ImageF& color,
-                                                               const ImageF& depth,
-                                                               const Intrinsics& intrinsics,
-                                                               const PoseLossWeights& weights) {
-    (void)map, (void)color, (void)depth, (void)intrinsics, (void)weights;
-    return nullptr;
-  }
-  /// A MapOptimizer for `map` that runs on this backend's device, or nullptr when the backend
-  /// has none (the CPU backend's data is on the host already; slam's host loop serves it).
-  /// Until its finish(), the optimizer owns the backend's resident map: use this rasterizer
-  /// for nothing else in between.
-  virtual std::unique_ptr<MapOptimizer> device_map_optimizer(const GaussianMap& map,
-                                                             const RasterSettings& settings,
-                                                             const MapLossWeights& loss,
-                                                             const MapAdamSettings& adam) {
-    (void)map, (void)settings, (void)loss, (void)adam;
-    return nullptr;
-  }
 };
 
 /// The OpenMP CPU backend, the reference every other backend is tested against.

@@ -10,8 +10,7 @@ hierslam_add_layer(raster
   cpu/pose_jacobian.cpp
   cpu/pipeline.cpp
   cpu/cpu_rasterizer.cpp
-  factory.cpp
-  map_optimizer.cpp)
+  factory.cpp)
 target_link_libraries(hierslam_raster PUBLIC hierslam_core PRIVATE OpenMP::OpenMP_CXX)
 
 # The Vulkan backend (src/raster/vulkan/, shaders/): the loader is opened at run time (dlopen),

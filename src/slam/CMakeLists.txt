@@ -3,9 +3,6 @@ hierslam_add_layer(slam
   config.cpp
   system.cpp
   checkpoint.cpp
-  tracking/tracking_loss.cpp
-  host_loops.cpp
-  tracking/pose_objective.cpp
   tracking/tracker_adam.cpp
   tracking/tracker_factory.cpp
   tracking/tracker_ceres.cpp
@@ -19,8 +16,7 @@ hierslam_add_layer(slam
   mapping/densify.cpp
   mapping/optimize_map.cpp
   mapping/window_visibility.cpp
-  mapping/host_map_optimizer.cpp
   run.cpp)
-target_link_libraries(hierslam_slam PUBLIC hierslam_core hierslam_raster hierslam_io hierslam_semantics
+target_link_libraries(hierslam_slam PUBLIC hierslam_core hierslam_raster hierslam_io hierslam_semantics hierslam_train
   PRIVATE hierslam_losses hierslam_eval hierslam_optim OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
 target_link_libraries(hierslam_slam PRIVATE Ceres::ceres)

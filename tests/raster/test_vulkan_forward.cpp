@@ -17,7 +17,7 @@
 
 #include "random_scene.h"
 #include "raster/vulkan/device_state.h"
-#include "vulkan_device.h"
+#include "vulkan_test_device.h"
 
 namespace hierslam {
 namespace {

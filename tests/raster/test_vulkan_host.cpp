@@ -12,7 +12,7 @@
 #include "raster/vulkan/batch.h"
 #include "raster/vulkan/push_constants.h"
 #include "raster/vulkan/scan.h"
-#include "vulkan_device.h"
+#include "vulkan_test_device.h"
 
 namespace hierslam {
 namespace {

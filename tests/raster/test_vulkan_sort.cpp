@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "raster/vulkan/radix_sort.h"
-#include "vulkan_device.h"
+#include "vulkan_test_device.h"
 
 namespace hierslam {
 namespace {

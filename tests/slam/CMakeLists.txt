@@ -13,16 +13,6 @@ if(HIERSLAM_WITH_VULKAN)
   hierslam_add_test(test_vulkan_slam slam test_vulkan_slam.cpp)
   target_link_libraries(test_vulkan_slam PRIVATE hierslam_synth)
 endif()
-if(HIERSLAM_WITH_VULKAN)
-  # The device map optimizer (mapping on the Vulkan device) against the host loop on the CPU.
-  hierslam_add_test(test_vulkan_mapping slam test_vulkan_mapping.cpp)
-  target_link_libraries(test_vulkan_mapping PRIVATE hierslam_synth)
-endif()
-if(HIERSLAM_WITH_VULKAN)
-  # The device pose objective (tracking on the Vulkan device) against the host objective on the CPU.
-  hierslam_add_test(test_vulkan_tracking slam test_vulkan_tracking.cpp)
-  target_link_libraries(test_vulkan_tracking PRIVATE hierslam_synth)
-endif()
 # The mapping window: the Gaussians in view only.
 hierslam_add_test(test_slam_mapping slam test_mapping_window.cpp)
 target_link_libraries(test_slam_mapping PRIVATE hierslam_synth)

@@ -11,7 +11,7 @@
 #include <hierslam/rasterizer.h>
 #include <hierslam/se3.h>
 
-#include "slam/mapping/host_map_optimizer.h"
+#include "train/map_optimizer.h"
 #include "slam/mapping/mapper.h"
 #include "slam/mapping/window_visibility.h"
 #include "slam_scene.h"
@@ -126,7 +126,7 @@ TEST(MappingWindow, ThePrunePredicateTakesEveryCoordinateOfTheMean) {
   const float means[5][3] = {{0, 0, 1}, {nan, 0, 1}, {0, nan, 1}, {0, 0, inf}, {0, 0, 1}};
   for (const auto& m : means) map.add(m, -3.f, color, 0.f);
   map.log_radii()[4] = nan;
-  EXPECT_EQ(slam::prune_flags(map, -10.f, 10.f), (std::vector<unsigned char>{0, 1, 1, 1, 1}));
+  EXPECT_EQ(train::prune_flags(map, -10.f, 10.f), (std::vector<unsigned char>{0, 1, 1, 1, 1}));
 }
 
 }  // namespace

@@ -93,16 +93,8 @@ void DeviceMap::download(GaussianMap& map) {
   }
 }
 
-void DeviceMap::compact(Batch& batch, Compaction& compaction) {
-  if (compaction.count() != count_)
-    throw Error("vulkan prune: flags for " + std::to_string(compaction.count()) + " Gaussians, map of " +
-                std::to_string(count_));
-  compaction.record(batch, means, 3);
-  compaction.record(batch, log_radii, 1);
-  compaction.record(batch, colors, 3);
-  compaction.record(batch, opacity_logits, 1);
-  compaction.record(batch, semantics, uint32_t(semantic_dims_));
-  count_ = compaction.kept();
+void DeviceMap::set_count(size_t count) {
+  count_ = count;
   for (Shadow& sh : shadows_) sh.valid = false;
 }
 

@@ -24,7 +24,6 @@
 
 #include "raster/raster_state.h"
 #include "raster/vulkan/buffer.h"
-#include "raster/vulkan/compaction.h"
 #include "raster/vulkan/push_constants.h"
 
 namespace hierslam::vk {
@@ -49,9 +48,10 @@ class DeviceMap {
   /// optimizer's iterations and prunes); the shadows then describe it, so the next sync() of
   /// the same map sends nothing.
   void download(GaussianMap& map);
-  /// Records the compaction of every buffer by `compaction`'s last select() (a device prune);
-  /// count() becomes the survivors'. The shadows no longer describe the device copy.
-  void compact(Batch& batch, Compaction& compaction);
+  /// After device kernels changed the number of Gaussians in place (a device prune's
+  /// compaction, src/train/vulkan/compaction.h): count() becomes `count`, and the shadows no
+  /// longer describe the device copy.
+  void set_count(size_t count);
 
   size_t count() const { return count_; }
   int semantic_dims() const { return semantic_dims_; }

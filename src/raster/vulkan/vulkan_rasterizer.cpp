@@ -6,10 +6,9 @@
 #include <hierslam/error.h>
 #include <hierslam/rasterizer.h>
 
-#include "raster/vulkan/backward_pass.h"
-#include "raster/vulkan/device_map_optimizer.h"
-#include "raster/vulkan/device_pose_objective.h"
 #include "raster/input_checks.h"
+#include "raster/vulkan/backward_pass.h"
+#include "raster/vulkan/device_loop.h"
 #include "raster/vulkan_device.h"
 #include "raster/vulkan/forward_pass.h"
 
@@ -19,12 +18,14 @@ namespace {
 class VulkanRasterizer final : public Rasterizer {
  public:
   explicit VulkanRasterizer(std::shared_ptr<vk::Context> ctx)
-      : ctx_(ctx), map_(std::make_shared<vk::DeviceMap>(ctx)), forward_(ctx) {}
+      : ctx_(ctx), map_(std::make_shared<vk::DeviceMap>(ctx)), forward_(ctx),
+        map_holder_(std::make_shared<std::string>()) {}
 
   std::string name() const override { return "vulkan"; }
 
   RenderResult forward(const GaussianMap& map, const Camera& camera,
                        const RasterSettings& settings) override {
+    check_map_free("forward");
     const vk::CameraBlock cam = vk::camera_push(camera, settings);
     map_->sync(map);
     // Reuse the buffers of a state whose result has been dropped (a frame loop keeps at most
@@ -45,6 +46,7 @@ class VulkanRasterizer final : public Rasterizer {
 
   MapGradients backward(const GaussianMap& map, const Camera& camera, const RasterSettings& settings,
                         const RenderResult& fwd, const RenderGradInput& grad) override {
+    check_map_free("backward");
     vk::VulkanState& state = state_of(fwd, map, camera, settings, "backward");
     return backward_pass().run(state, fwd, grad, settings);
   }
@@ -52,27 +54,22 @@ class VulkanRasterizer final : public Rasterizer {
   PoseJacobian pose_jacobian(const GaussianMap& map, const Camera& camera, const RasterSettings& settings,
                              const RenderResult& fwd, int stride) override {
     if (stride < 1) throw Error("rasterizer pose_jacobian: stride must be >= 1");
+    check_map_free("pose_jacobian");
     vk::VulkanState& state = state_of(fwd, map, camera, settings, "pose_jacobian");
     return backward_pass().pose_jacobian(state, fwd, stride);
   }
 
   uint64_t transferred_bytes() const override { return ctx_->transferred_bytes(); }
 
-  std::unique_ptr<PoseObjective> device_pose_objective(const GaussianMap& map, const ImageF& color,
-                                                       const ImageF& depth, const Intrinsics& intrinsics,
-                                                       const PoseLossWeights& weights) override {
-    return vk::make_device_pose_objective(parts(), map, color, depth, intrinsics, weights);
-  }
-
-  std::unique_ptr<MapOptimizer> device_map_optimizer(const GaussianMap& map, const RasterSettings& settings,
-                                                     const MapLossWeights& loss,
-                                                     const MapAdamSettings& adam) override {
-    return vk::make_device_map_optimizer(parts(), map, settings, loss, adam);
-  }
+  // What the device loops borrow.
+  vk::RasterizerParts parts() { return {ctx_, map_, forward_, backward_pass(), map_holder_}; }
 
  private:
-  // What the device loops borrow.
-  vk::RasterizerParts parts() { return {ctx_, map_, forward_, backward_pass()}; }
+  void check_map_free(const char* what) const {
+    if (!map_holder_->empty())
+      throw Error(std::string("vulkan rasterizer: ") + what + " while " + *map_holder_ +
+                  " holds the resident map (finish or destroy it first)");
+  }
 
   // Made on first use: forward-only users (rendering) do not build the adjoint pipelines.
   vk::BackwardPass& backward_pass() {
@@ -99,9 +96,32 @@ class VulkanRasterizer final : public Rasterizer {
   vk::ForwardPass forward_;
   std::unique_ptr<vk::BackwardPass> backward_;
   std::vector<std::shared_ptr<vk::VulkanState>> states_;
+  std::shared_ptr<std::string> map_holder_;  // ResidentMapLease's slot
 };
 
 }  // namespace
+
+namespace vk {
+
+ResidentMapLease::ResidentMapLease(std::shared_ptr<std::string> holder_slot, const std::string& holder)
+    : slot_(std::move(holder_slot)) {
+  if (!slot_->empty())
+    throw Error("vulkan rasterizer: " + holder + " cannot start while " + *slot_ + " holds the resident map");
+  *slot_ = holder;
+}
+
+void ResidentMapLease::release() {
+  if (slot_) slot_->clear();
+  slot_.reset();
+}
+
+std::optional<RasterizerParts> device_loop_parts(Rasterizer& rasterizer) {
+  auto* vulkan = dynamic_cast<VulkanRasterizer*>(&rasterizer);
+  if (!vulkan) return std::nullopt;
+  return vulkan->parts();
+}
+
+}  // namespace vk
 
 void open_vulkan_device(const std::string& selector) { vk::Context::create(selector); }
 

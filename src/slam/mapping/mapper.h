@@ -8,6 +8,7 @@
 #include <hierslam/slam.h>
 
 #include "slam/mapping/keyframes.h"
+#include "train/map_optimizer.h"
 
 namespace hierslam::slam {
 
@@ -26,7 +27,7 @@ struct WindowView {
 
 struct MappingStats {
   int iterations = 0;
-  bool on_device = false;  // the iterations ran on the rasterizer's device (a device MapOptimizer)
+  bool on_device = false;  // the iterations ran on the rasterizer's device (train::MapOptimizer::on_device)
   size_t pruned = 0;
   size_t in_view = 0, in_map = 0;  // Gaussians optimised (those the window may see), of the map's
   double final_loss = 0;
@@ -48,15 +49,9 @@ MappingStats optimize_map(GaussianMap& map, const std::vector<WindowView>& windo
                           double scene_radius, uint64_t seed, int frame_index,
                           SemanticTrainer* semantics = nullptr, bool whole_map = false);
 
-/// The map optimizer of a mapping step: the rasterizer's device optimizer when it has one
-/// (unless HIERSLAM_HOST_LOOPS=1 forces the host loop, host_loops.h), else the host loop
-/// (host_map_optimizer.h). `on_device` (may be null) says which.
-std::unique_ptr<MapOptimizer> make_map_optimizer(GaussianMap& map, Rasterizer& rasterizer,
-                                                 const MappingConfig& config, bool semantics,
-                                                 bool* on_device = nullptr);
-
-/// The tables of `tree` for an optimizer that computes the semantic loss itself.
-SemanticLossTables semantic_loss_tables(const ClassTree& tree);
+/// What a mapping step's map optimizer is made with (the semantic term aside): the loss
+/// weights and step sizes of `config`.
+train::MapOptimizerSetup map_optimizer_setup(const MappingConfig& config, bool render_semantics);
 
 /// The prune predicate's thresholds: opacity logit below max_opacity_logit (opacity below
 /// config.prune_opacity) or log radius above max_log_radius (radius above

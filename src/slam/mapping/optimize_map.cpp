@@ -6,11 +6,11 @@
 
 #include <hierslam/interrupt.h>
 
-#include "slam/host_loops.h"
-#include "slam/mapping/host_map_optimizer.h"
 #include "slam/mapping/mapper.h"
 #include "slam/mapping/window_visibility.h"
 #include "slam/random.h"
+#include "train/map_optimizer.h"
+#include "train/semantic_term.h"
 
 namespace hierslam::slam {
 
@@ -23,66 +23,18 @@ PruneThresholds prune_thresholds(const MappingConfig& config, double scene_radiu
   return p;
 }
 
-namespace {
-
-// One iteration whose semantic term the optimizer computes: the trainer's weights and F in,
-// F's gradient back into the trainer's Adam step (SemanticTrainer::mapping_iteration's order).
-double iterate_with_optimizer_semantics(MapOptimizer& optimizer, SemanticTrainer& trainer, int iteration,
-                                        double semantic_weight, int view, double* semantic_loss) {
-  const SemanticLossWeights w = trainer.iteration_weights(iteration, semantic_weight);
-  SemanticTerm term;
-  term.inter = w.inter;
-  term.cross = w.cross;
-  term.head = trainer.head().parameters().data();  // W (K x D) then b (K)
-  SemanticTermResult result;
-  const double loss = optimizer.iterate_with_semantics(view, term, &result);
-  *semantic_loss = w.inter * result.inter + w.cross * result.cross;
-  if (w.cross != 0) {
-    const auto KD = static_cast<std::ptrdiff_t>(trainer.head().classes()) * trainer.head().dims();
-    LinearHead::Gradient grad;
-    grad.weights.assign(result.head_grad.begin(), result.head_grad.begin() + KD);
-    grad.bias.assign(result.head_grad.begin() + KD, result.head_grad.end());
-    trainer.step_head(w, result.pixels, grad);
-  }
-  return loss;
-}
-
-}  // namespace
-
-SemanticLossTables semantic_loss_tables(const ClassTree& tree) {
-  SemanticLossTables t;
-  t.dims = tree.dims();
-  t.classes = tree.num_classes();
-  for (int l = 0; l < tree.num_levels(); ++l) {
-    t.level_offset.push_back(tree.level_offset(l));
-    t.level_size.push_back(tree.level_size(l));
-  }
-  t.class_code.reserve(size_t(t.classes) * size_t(tree.num_levels()));
-  for (int k = 0; k < t.classes; ++k)
-    for (int c : tree.class_code(k)) t.class_code.push_back(c);
-  return t;
-}
-
-std::unique_ptr<MapOptimizer> make_map_optimizer(GaussianMap& map, Rasterizer& rasterizer,
-                                                 const MappingConfig& config, bool semantics,
-                                                 bool* on_device) {
-  RasterSettings settings;
-  settings.render_semantics = semantics && map.semantic_dims() > 0;
-  MapLossWeights loss;
-  loss.depth = config.depth_weight;
-  loss.color = config.color_weight;
-  loss.ssim = config.ssim_weight;
-  MapAdamSettings adam;
-  adam.lr_means = config.lr_means;
-  adam.lr_log_radii = config.lr_log_radii;
-  adam.lr_colors = config.lr_colors;
-  adam.lr_opacity = config.lr_opacity;
-  adam.lr_semantics = config.lr_semantics;
-  std::unique_ptr<MapOptimizer> device;
-  if (!host_loops_forced()) device = rasterizer.device_map_optimizer(map, settings, loss, adam);
-  if (on_device) *on_device = bool(device);
-  if (device) return device;
-  return make_host_map_optimizer(map, rasterizer, settings, loss, adam);
+train::MapOptimizerSetup map_optimizer_setup(const MappingConfig& config, bool render_semantics) {
+  train::MapOptimizerSetup setup;
+  setup.raster.render_semantics = render_semantics;
+  setup.loss.depth = config.depth_weight;
+  setup.loss.color = config.color_weight;
+  setup.loss.ssim = config.ssim_weight;
+  setup.adam.lr_means = config.lr_means;
+  setup.adam.lr_log_radii = config.lr_log_radii;
+  setup.adam.lr_colors = config.lr_colors;
+  setup.adam.lr_opacity = config.lr_opacity;
+  setup.adam.lr_semantics = config.lr_semantics;
+  return setup;
 }
 
 namespace {
@@ -95,45 +47,29 @@ MappingStats optimize_views(GaussianMap& map, const std::vector<WindowView>& win
                             SemanticTrainer* semantics, std::vector<size_t>* origin) {
   MappingStats stats;
   const bool render_semantics = semantics && map.semantic_dims() > 0;
-  std::unique_ptr<MapOptimizer> optimizer =
-      make_map_optimizer(map, rasterizer, config, render_semantics, &stats.on_device);
-  for (const WindowView& view : window) optimizer->add_view(view.color, view.depth, view.camera);
-  // The semantic loss: computed by the optimizer where it can (on the device: the labels go
-  // up once per view as class indices, F's parameters and gradient each iteration), else on
-  // the host through a SemanticLossFn.
-  const bool semantic_in_optimizer = render_semantics && optimizer->computes_semantic_loss();
-  if (semantic_in_optimizer) {
-    optimizer->set_semantic_loss(semantic_loss_tables(semantics->tree()));
-    for (size_t v = 0; v < window.size(); ++v)
-      if (!window[v].labels.empty()) {
-        size_t counted = 0;
-        const ImageI32 targets =
-            semantic_targets(semantics->tree(), window[v].labels, semantics->settings().loss, nullptr, &counted);
-        optimizer->set_view_targets(int(v), targets, counted);
-      }
+  train::MapOptimizerSetup setup = map_optimizer_setup(config, render_semantics);
+  // The semantic term: the trainer's hierarchical loss on the labelled views (on the device
+  // where the optimizer computes it there: the labels go up once per view as class indices, F's
+  // parameters and gradient each iteration).
+  std::vector<const ImageI32*> labels;
+  for (const WindowView& view : window) labels.push_back(&view.labels);
+  std::unique_ptr<train::HierarchicalSemanticTerm> term;
+  if (render_semantics) {
+    term = std::make_unique<train::HierarchicalSemanticTerm>(*semantics, labels, config.semantic_weight);
+    setup.semantic = term.get();
   }
+  std::unique_ptr<train::MapOptimizer> optimizer = train::make_map_optimizer(map, rasterizer, setup);
+  stats.on_device = optimizer->on_device();
+  for (const WindowView& view : window) optimizer->add_view(view.color, view.depth, view.camera);
   Random pick(seed, uint64_t(frame_index), Random::kMappingFrames);
   const PruneThresholds prune = prune_thresholds(config, scene_radius);
 
   for (int it = 0; it < config.iterations; ++it) {
     throw_if_interrupted();  // Ctrl-C stops within the iteration (interrupt.h)
     const size_t v = pick.below(window.size());
-    const WindowView& view = window[v];
-    const bool labelled = render_semantics && !view.labels.empty();
-    if (labelled && semantic_in_optimizer) {
-      stats.final_loss = iterate_with_optimizer_semantics(*optimizer, *semantics, it, config.semantic_weight,
-                                                          int(v), &stats.semantic_loss);
-    } else {
-      SemanticLossFn semantic_loss;
-      if (labelled)
-        semantic_loss = [&](const ImageF& rendered, ImageF* grad) {
-          const SemanticLossValue sem =
-              semantics->mapping_iteration(it, rendered, view.labels, config.semantic_weight, grad);
-          stats.semantic_loss = sem.total;
-          return sem.total;
-        };
-      stats.final_loss = optimizer->iterate(int(v), semantic_loss);
-    }
+    const train::IterationLoss loss = optimizer->iterate(int(v));
+    stats.final_loss = loss.total;
+    if (term && term->applies_to(int(v))) stats.semantic_loss = loss.semantic;
     ++stats.iterations;
 
     if (std::find(config.prune_iterations.begin(), config.prune_iterations.end(), it) !=
@@ -197,7 +133,7 @@ MappingStats optimize_map(GaussianMap& map, const std::vector<WindowView>& windo
                                         [&](int it) { return it >= 0 && it < stats.iterations; });
     if (pruned_any) {
       const PruneThresholds prune = prune_thresholds(config, scene_radius);
-      removed = prune_flags(map, prune.max_opacity_logit, prune.max_log_radius);
+      removed = train::prune_flags(map, prune.max_opacity_logit, prune.max_log_radius);
     }
     for (size_t i = 0; i < seen.size(); ++i)
       if (seen[i]) removed[i] = 1;

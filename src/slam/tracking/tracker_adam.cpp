@@ -11,7 +11,7 @@
 #include <hierslam/tracking.h>
 
 #include "slam/tracking/optimizers.h"
-#include "slam/tracking/pose_objective.h"
+#include "train/pose_objective.h"
 #include "slam/tracking/tracking_checks.h"
 
 namespace hierslam::tracking {
@@ -38,11 +38,11 @@ class AdamTracker final : public PoseOptimizer {
 
     // Render, loss and gradient: on the rasterizer's device when it can (only the loss, the
     // counts and dL/dxi come back), else on the host (pose_objective.h).
-    const std::unique_ptr<PoseObjective> objective = make_pose_objective(map, frame, rasterizer, config);
+    const std::unique_ptr<train::PoseObjective> objective = train::make_pose_objective(map, frame, rasterizer, config);
     for (int it = 0; it <= config.iterations; ++it) {
       throw_if_interrupted();  // Ctrl-C stops within the iteration (interrupt.h)
       const bool last = it == config.iterations;
-      const PoseLoss loss = objective->evaluate(camera.world_to_camera, !last);
+      const train::PoseLoss loss = objective->evaluate(camera.world_to_camera, !last);
       ++result.renders;
       if (it == 0) result.initial_loss = loss.value;
       if (it == 0) initial_masked = loss.masked_pixels;

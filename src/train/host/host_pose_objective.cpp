@@ -1,9 +1,7 @@
-// The host pose objective and the choice between it and the device's.
-#include "slam/tracking/pose_objective.h"
+// The host pose objective: any rasterizer's forward and backward with tracking.h's tracking_loss.
+#include "train/pose_objective.h"
 
-#include "slam/host_loops.h"
-
-namespace hierslam::tracking {
+namespace hierslam::train {
 namespace {
 
 class HostPoseObjective final : public PoseObjective {
@@ -43,20 +41,4 @@ std::unique_ptr<PoseObjective> make_host_pose_objective(const GaussianMap& map, 
   return std::make_unique<HostPoseObjective>(map, frame, rasterizer, config);
 }
 
-std::unique_ptr<PoseObjective> make_pose_objective(const GaussianMap& map, const Frame& frame,
-                                                   Rasterizer& rasterizer,
-                                                   const TrackingConfig& config, bool* on_device) {
-  std::unique_ptr<PoseObjective> device;
-  if (!slam::host_loops_forced()) {
-    PoseLossWeights w;
-    w.depth = config.depth_weight;
-    w.color = config.color_weight;
-    w.silhouette_threshold = config.silhouette_threshold;
-    device = rasterizer.device_pose_objective(map, frame.color, frame.depth, frame.intrinsics, w);
-  }
-  if (on_device) *on_device = bool(device);
-  if (device) return device;
-  return make_host_pose_objective(map, frame, rasterizer, config);
-}
-
-}  // namespace hierslam::tracking
+}  // namespace hierslam::train

@@ -1,5 +1,5 @@
 // The mapping loss on the device (see mapping_loss.h and shaders/mapping_loss_*.comp).
-#include "raster/vulkan/mapping_loss.h"
+#include "train/vulkan/mapping_loss.h"
 
 #include <cmath>
 #include <string>

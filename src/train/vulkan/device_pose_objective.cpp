@@ -1,5 +1,5 @@
 // The Vulkan pose objective (device_pose_objective.h).
-#include "raster/vulkan/device_pose_objective.h"
+#include "train/vulkan/device_pose_objective.h"
 
 #include <string>
 
@@ -13,11 +13,11 @@ namespace {
 
 // The loss, the masked and the valid pixels: each the plain sum of one column of the partials
 // (LossReducePush with that column's weight 1, the others 0).
-class DevicePoseObjective final : public PoseObjective {
+class DevicePoseObjective final : public train::PoseObjective {
  public:
   DevicePoseObjective(const RasterizerParts& parts, const GaussianMap& map, const ImageF& color,
-                      const ImageF& depth, const Intrinsics& intrinsics, const PoseLossWeights& weights)
-      : map_(parts.map), forward_(parts.forward), backward_(parts.backward),
+                      const ImageF& depth, const Intrinsics& intrinsics, const TrackingConfig& config)
+      : lease_(parts.map_holder, "a device pose objective"), map_(parts.map), forward_(parts.forward), backward_(parts.backward),
         state_(std::make_shared<VulkanState>(parts.ctx, parts.map)), intrinsics_(intrinsics),
         loss_(parts.ctx, "tracking_loss"), reduce_(parts.ctx, "mapping_loss_reduce"), batch_(parts.ctx),
         observed_color_(parts.ctx, "tracking observed colour"),
@@ -32,9 +32,9 @@ class DevicePoseObjective final : public PoseObjective {
     if (pixels >= (size_t(1) << 24))
       throw Error("pose objective: " + std::to_string(pixels) + " pixels exceed the 2^24 its float counts hold exactly");
     push_.pixels = uint32_t(pixels);
-    push_.depth_weight = float(weights.depth);
-    push_.color_weight = float(weights.color);
-    push_.threshold = float(weights.silhouette_threshold);
+    push_.depth_weight = float(config.depth_weight);
+    push_.color_weight = float(config.color_weight);
+    push_.threshold = float(config.silhouette_threshold);
     map_->sync(map);
     observed_color_.ensure(color.data.size() * sizeof(float));
     observed_color_.upload(color.data.data(), color.data.size() * sizeof(float));
@@ -45,7 +45,7 @@ class DevicePoseObjective final : public PoseObjective {
     values_.ensure(3 * sizeof(float));
   }
 
-  PoseLoss evaluate(const Mat4& world_to_camera, bool gradient) override {
+  train::PoseLoss evaluate(const Mat4& world_to_camera, bool gradient) override {
     VulkanState& s = *state_;
     s.camera = camera_push(Camera{intrinsics_, world_to_camera}, settings_);
     RenderResult r;
@@ -75,7 +75,7 @@ class DevicePoseObjective final : public PoseObjective {
 
     float v[3];
     values_.download(v, sizeof v);
-    PoseLoss out;
+    train::PoseLoss out;
     out.value = v[0];
     out.masked_pixels = size_t(v[1]);
     out.valid_pixels = size_t(v[2]);
@@ -88,6 +88,7 @@ class DevicePoseObjective final : public PoseObjective {
   }
 
  private:
+  ResidentMapLease lease_;  // first: taken before the resident map is touched
   std::shared_ptr<DeviceMap> map_;
   ForwardPass& forward_;
   BackwardPass& backward_;
@@ -102,11 +103,11 @@ class DevicePoseObjective final : public PoseObjective {
 
 }  // namespace
 
-std::unique_ptr<PoseObjective> make_device_pose_objective(const RasterizerParts& parts, const GaussianMap& map,
-                                                          const ImageF& color, const ImageF& depth,
-                                                          const Intrinsics& intrinsics,
-                                                          const PoseLossWeights& weights) {
-  return std::make_unique<DevicePoseObjective>(parts, map, color, depth, intrinsics, weights);
+std::unique_ptr<train::PoseObjective> make_device_pose_objective(const RasterizerParts& parts, const GaussianMap& map,
+                                                                 const ImageF& color, const ImageF& depth,
+                                                                 const Intrinsics& intrinsics,
+                                                                 const TrackingConfig& config) {
+  return std::make_unique<DevicePoseObjective>(parts, map, color, depth, intrinsics, config);
 }
 
 }  // namespace hierslam::vk

@@ -31,17 +31,15 @@
 #include <memory>
 #include <vector>
 
-#include <hierslam/rasterizer.h>
-
 #include "raster/vulkan/batch.h"
 #include "raster/vulkan/buffer.h"
 #include "raster/vulkan/kernel.h"
+#include "train/semantic_term.h"
 
 namespace hierslam::vk {
 
-/// What the device needs of a class tree (the public SemanticLossTables of rasterizer.h:
-/// raster/ may not use semantics/, so slam fills it from a ClassTree).
-using SemanticLossTables = hierslam::SemanticLossTables;
+/// What the device needs of a class tree (train::SemanticLossTables::of(tree)).
+using SemanticLossTables = train::SemanticLossTables;
 
 class SemanticLoss {
  public:

@@ -1,5 +1,5 @@
 // Device pruning: flags, scan, compaction (see compaction.h).
-#include "raster/vulkan/compaction.h"
+#include "train/vulkan/compaction.h"
 
 #include <string>
 
@@ -42,6 +42,18 @@ void Compaction::record(Batch& b, Buffer& buffer, uint32_t stride) {
   const CompactPush push{uint32_t(values), stride};
   b.dispatch_items(compact_, {&keep_, &offsets_, &buffer, &scratch_}, push, values);
   b.copy(scratch_, buffer, size_t(kept_) * stride * sizeof(float));
+}
+
+void Compaction::record_map(Batch& batch, DeviceMap& map) {
+  if (count_ != map.count())
+    throw Error("vulkan prune: flags for " + std::to_string(count_) + " Gaussians, map of " +
+                std::to_string(map.count()));
+  record(batch, map.means, 3);
+  record(batch, map.log_radii, 1);
+  record(batch, map.colors, 3);
+  record(batch, map.opacity_logits, 1);
+  record(batch, map.semantics, uint32_t(map.semantic_dims()));
+  map.set_count(kept_);
 }
 
 }  // namespace hierslam::vk

@@ -13,7 +13,7 @@
 
 #include "raster/vulkan/batch.h"
 #include "raster/vulkan/buffer.h"
-#include "raster/vulkan/compaction.h"
+#include "train/vulkan/compaction.h"
 #include "raster/vulkan/kernel.h"
 
 namespace hierslam::vk {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "raster/vulkan/batch.h"
+#include "raster/vulkan/device_state.h"
 #include "raster/vulkan/scan.h"
 
 namespace hierslam::vk {
@@ -17,12 +18,15 @@ class Compaction {
   explicit Compaction(std::shared_ptr<Context> ctx);
 
   /// Computes which of the `count` Gaussians survive the prune predicate (see
-  /// MapOptimizer::prune) and their new slots, submits, and returns how many survive.
+  /// train::MapOptimizer::prune) and their new slots, submits, and returns how many survive.
   uint32_t select(const Buffer& means, const Buffer& log_radii, const Buffer& opacity_logits,
                   uint32_t count, float max_opacity_logit, float max_log_radius);
   /// Records the compaction of `buffer` (`stride` floats per Gaussian) by the last select():
   /// the survivors' values move to the front, in order. Nothing is submitted.
   void record(Batch& batch, Buffer& buffer, uint32_t stride);
+  /// Records the compaction of every buffer of `map` (whose count() the last select() was
+  /// given) and makes its count the survivors'.
+  void record_map(Batch& batch, DeviceMap& map);
 
   /// The last select()'s flags, read back: 1 for each Gaussian it removes.
   std::vector<unsigned char> removed_flags() const;

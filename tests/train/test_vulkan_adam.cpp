@@ -1,4 +1,4 @@
-// The device Adam (shaders/adam.comp, raster/vulkan/device_adam.h) against the CPU Adam of
+// The device Adam (shaders/adam.comp, train/vulkan/device_adam.h) against the CPU Adam of
 // src/optim over several steps, per parameter group with its own learning rate. Skips when
 // there is no Vulkan device.
 #include <gtest/gtest.h>
@@ -12,7 +12,7 @@
 #include <hierslam/error.h>
 
 #include "optim/adam.h"
-#include "raster/vulkan/device_adam.h"
+#include "train/vulkan/device_adam.h"
 
 using namespace hierslam;
 

@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "optim/adam.h"
-#include "raster/vulkan/device_adam.h"
+#include "train/vulkan/device_adam.h"
 #include "raster/vulkan/device_state.h"
-#include "vulkan_device.h"
+#include "raster/vulkan_test_device.h"
 
 namespace hierslam {
 namespace {
@@ -90,7 +90,7 @@ TEST(VulkanPrune, CompactsTheMapAndTheMomentsAsTheHost) {
     host_adam.remove_if(flags, 3);
     ASSERT_EQ(size_t(kept), c.n - removed);
     vk::Batch b(ctx);
-    dmap->compact(b, compaction);
+    compaction.record_map(b, *dmap);
     dev_adam.compact(b, compaction, 3);
     b.submit_and_wait();
     EXPECT_EQ(dmap->count(), host.size());

@@ -1,4 +1,4 @@
-// The mapping loss on the device (shaders/mapping_loss_*.comp, raster/vulkan/mapping_loss.h)
+// The mapping loss on the device (shaders/mapping_loss_*.comp, train/vulkan/mapping_loss.h)
 // against the CPU losses of src/losses, combined as src/slam/mapping/optimize_map.cpp does:
 // the loss value to 1e-5 relative, grad_color and grad_depth to 1e-4 relative with an
 // absolute floor of 1e-6 x the largest |gradient|. Random renders and observations (colours in
@@ -21,9 +21,9 @@
 #include <hierslam/losses.h>
 
 #include "losses/gaussian_window.h"
-#include "raster/vulkan/mapping_loss.h"
-#include "device_tolerance.h"
-#include "vulkan_device.h"
+#include "train/vulkan/mapping_loss.h"
+#include "raster/device_tolerance.h"
+#include "raster/vulkan_test_device.h"
 
 namespace hierslam {
 namespace {

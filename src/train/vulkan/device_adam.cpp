@@ -1,4 +1,4 @@
-#include "raster/vulkan/device_adam.h"
+#include "train/vulkan/device_adam.h"
 
 #include <cmath>
 #include <string>

@@ -1,6 +1,6 @@
 // The hierarchical semantic loss on the device (see semantic_loss.h and
 // shaders/semantic_loss*.comp).
-#include "raster/vulkan/semantic_loss.h"
+#include "train/vulkan/semantic_loss.h"
 #include "raster/vulkan/device_quirks.h"
 
 #include <algorithm>

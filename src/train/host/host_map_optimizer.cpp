@@ -1,5 +1,7 @@
-// The host map optimizer: the mapping iteration as src/losses and src/optim compute it.
-#include "slam/mapping/host_map_optimizer.h"
+// The host map optimizer: the mapping iteration as src/losses and src/optim compute it, on any
+// rasterizer's forward and backward. The reference every device optimizer is tested against,
+// and the one a backend without its own (the CPU backend) uses.
+#include "train/map_optimizer.h"
 
 #include <cmath>
 #include <string>
@@ -10,7 +12,7 @@
 
 #include "optim/adam.h"
 
-namespace hierslam::slam {
+namespace hierslam::train {
 namespace {
 
 // One Adam per parameter group, as the reference's per-parameter learning rates.
@@ -57,31 +59,35 @@ struct GroupAdams {
 
 class HostMapOptimizer final : public MapOptimizer {
  public:
-  HostMapOptimizer(GaussianMap& map, Rasterizer& rasterizer, const RasterSettings& settings,
-                   const MapLossWeights& loss, const MapAdamSettings& adam)
-      : map_(map), rasterizer_(rasterizer), settings_(settings), loss_(loss), adam_(adam),
-        groups_(map, adam) {}
+  HostMapOptimizer(GaussianMap& map, Rasterizer& rasterizer, const MapOptimizerSetup& setup)
+      : map_(map), rasterizer_(rasterizer), setup_(setup), groups_(map, setup.adam) {}
 
   int add_view(const ImageF& color, const ImageF& depth, const Camera& camera) override {
     views_.push_back({&color, &depth, camera});
     return int(views_.size()) - 1;
   }
 
-  double iterate(int view, const SemanticLossFn& semantic_loss) override {
+  IterationLoss iterate(int view) override {
     if (view < 0 || size_t(view) >= views_.size())
       throw Error("map optimizer: view " + std::to_string(view) + " of " + std::to_string(views_.size()));
     const View& v = views_[size_t(view)];
-    const RenderResult r = rasterizer_.forward(map_, v.camera, settings_);
+    const MapLossWeights& w = setup_.loss;
+    const RenderResult r = rasterizer_.forward(map_, v.camera, setup_.raster);
     RenderGradInput grad;
     const double depth_loss = depth_l1_loss(r.depth, *v.depth, Reduction::kMean, {}, &grad.depth);
-    const double color_loss = mapping_color_loss(r.color, *v.color, {}, &grad.color, loss_.ssim);
-    for (float& g : grad.depth.data) g *= float(loss_.depth);
-    for (float& g : grad.color.data) g *= float(loss_.color);
-    double total = loss_.depth * depth_loss + loss_.color * color_loss;
-    if (semantic_loss && !r.semantics.empty()) total += semantic_loss(r.semantics, &grad.semantics);
-    const MapGradients g = rasterizer_.backward(map_, v.camera, settings_, r, grad);
-    groups_.step(map_, g, adam_);
-    return total;
+    const double color_loss = mapping_color_loss(r.color, *v.color, {}, &grad.color, w.ssim);
+    for (float& g : grad.depth.data) g *= float(w.depth);
+    for (float& g : grad.color.data) g *= float(w.color);
+    IterationLoss loss;
+    loss.total = w.depth * depth_loss + w.color * color_loss;
+    if (setup_.semantic && setup_.semantic->applies_to(view) && !r.semantics.empty()) {
+      loss.semantic = setup_.semantic->host_loss(iteration_, view, r.semantics, &grad.semantics);
+      loss.total += loss.semantic;
+    }
+    const MapGradients g = rasterizer_.backward(map_, v.camera, setup_.raster, r, grad);
+    groups_.step(map_, g, setup_.adam);
+    ++iteration_;
+    return loss;
   }
 
   size_t prune(float max_opacity_logit, float max_log_radius, std::vector<unsigned char>* removed) override {
@@ -93,6 +99,7 @@ class HostMapOptimizer final : public MapOptimizer {
   }
 
   size_t size() const override { return map_.size(); }
+  bool on_device() const override { return false; }
 
   void finish(GaussianMap& map) override {
     if (&map != &map_) throw Error("host map optimizer: finish() on another map than it optimised");
@@ -106,10 +113,9 @@ class HostMapOptimizer final : public MapOptimizer {
   };
   GaussianMap& map_;
   Rasterizer& rasterizer_;
-  RasterSettings settings_;
-  MapLossWeights loss_;
-  MapAdamSettings adam_;
+  MapOptimizerSetup setup_;
   GroupAdams groups_;
+  int iteration_ = 0;  // iterations so far: the semantic term's schedule
   std::vector<View> views_;
 };
 
@@ -125,10 +131,8 @@ std::vector<unsigned char> prune_flags(const GaussianMap& map, float max_opacity
 }
 
 std::unique_ptr<MapOptimizer> make_host_map_optimizer(GaussianMap& map, Rasterizer& rasterizer,
-                                                      const RasterSettings& settings,
-                                                      const MapLossWeights& loss,
-                                                      const MapAdamSettings& adam) {
-  return std::make_unique<HostMapOptimizer>(map, rasterizer, settings, loss, adam);
+                                                      const MapOptimizerSetup& setup) {
+  return std::make_unique<HostMapOptimizer>(map, rasterizer, setup);
 }
 
-}  // namespace hierslam::slam
+}  // namespace hierslam::train

@@ -1,5 +1,5 @@
 // The hierarchical semantic loss on the device (shaders/semantic_loss*.comp,
-// raster/vulkan/semantic_loss.h) against hierslam::semantic_loss() (src/semantics, float
+// train/vulkan/semantic_loss.h) against hierslam::semantic_loss() (src/semantics, float
 // per-pixel maths, double sums; the reference): the values (mean L_inter, mean L_cross) to 1e-5
 // relative, grad_semantics and F's gradient (dL/dW, dL/db) to 1e-4 relative with an absolute
 // floor of 1e-6 x the field's largest |value|. The trees of data/trees/replica.json (D = 29,
@@ -23,10 +23,10 @@
 #include <hierslam/error.h>
 #include <hierslam/semantics.h>
 
-#include "raster/vulkan/semantic_loss.h"
+#include "train/vulkan/semantic_loss.h"
 #include "semantics/small_trees.h"
-#include "device_tolerance.h"
-#include "vulkan_device.h"
+#include "raster/device_tolerance.h"
+#include "raster/vulkan_test_device.h"
 
 namespace hierslam {
 namespace {
@@ -44,21 +44,6 @@ const ClassTree& scannet_tree() {
   return t;
 }
 
-// What the device needs of a tree, filled as semantic_loss_impl reads it.
-vk::SemanticLossTables tables_of(const ClassTree& tree) {
-  vk::SemanticLossTables t;
-  t.dims = tree.dims();
-  t.classes = tree.num_classes();
-  for (int l = 0; l < tree.num_levels(); ++l) {
-    t.level_offset.push_back(tree.level_offset(l));
-    t.level_size.push_back(tree.level_size(l));
-  }
-  for (int k = 0; k < tree.num_classes(); ++k) {
-    const std::vector<int> c = tree.class_code(k);
-    t.class_code.insert(t.class_code.end(), c.begin(), c.end());
-  }
-  return t;
-}
 
 struct Input {
   ImageF semantics;
@@ -189,7 +174,7 @@ std::string name(const std::string& tree, int w, int h, float cross) {
 TEST(VulkanSemanticLoss, MatchesTheCpuWithReplicasTree) {
   HS_REQUIRE_VULKAN(ctx);
   const ClassTree& tree = replica_tree();
-  vk::SemanticLoss loss(ctx, tables_of(tree));
+  vk::SemanticLoss loss(ctx, vk::SemanticLossTables::of(tree));
   Device d(ctx);
   const LinearHead f(tree.dims(), tree.num_classes(), 3);
   const int sizes[][2] = {{37, 29}, {64, 48}, {1, 1}, {7, 5}};
@@ -202,7 +187,7 @@ TEST(VulkanSemanticLoss, MatchesTheCpuWithReplicasTree) {
 TEST(VulkanSemanticLoss, MatchesTheCpuWithScanNetsTree) {
   HS_REQUIRE_VULKAN(ctx);
   const ClassTree& tree = scannet_tree();
-  vk::SemanticLoss loss(ctx, tables_of(tree));
+  vk::SemanticLoss loss(ctx, vk::SemanticLossTables::of(tree));
   Device d(ctx);
   const LinearHead f(tree.dims(), tree.num_classes(), 5);
   for (float cross : {0.f, 5.f})
@@ -214,7 +199,7 @@ TEST(VulkanSemanticLoss, MatchesTheCpuWithSmallAndFlatTrees) {
   // The hand-made tree of the semantics tests: levels [2, 2], D = 4, K = 3 (void included).
   {
     const ClassTree tree = testing::small_tree();
-    vk::SemanticLoss loss(ctx, tables_of(tree));
+    vk::SemanticLoss loss(ctx, vk::SemanticLossTables::of(tree));
     EXPECT_EQ(loss.plan(1, true).vec4s, 4u);
     Device d(ctx);
     const LinearHead f(tree.dims(), tree.num_classes(), 2);
@@ -228,7 +213,7 @@ TEST(VulkanSemanticLoss, MatchesTheCpuWithSmallAndFlatTrees) {
   std::vector<ClassInfo> first128 = scannet_tree().class_list();
   first128.resize(128);
   for (const ClassTree& tree : {ClassTree::flat(first128), ClassTree::flat(scannet_tree().class_list())}) {
-    vk::SemanticLoss loss(ctx, tables_of(tree));
+    vk::SemanticLoss loss(ctx, vk::SemanticLossTables::of(tree));
     EXPECT_EQ(loss.plan(1, true).vec4s, tree.dims() == 128 ? 32u : 0u);
     Device d(ctx);
     const LinearHead f(tree.dims(), tree.num_classes(), 7);
@@ -242,7 +227,7 @@ TEST(VulkanSemanticLoss, MatchesTheCpuWithSmallAndFlatTrees) {
 TEST(VulkanSemanticLoss, SeveralHeadDispatchesAndRepeatsAreIdentical) {
   HS_REQUIRE_VULKAN(ctx);
   const ClassTree& tree = replica_tree();
-  vk::SemanticLoss loss(ctx, tables_of(tree));
+  vk::SemanticLoss loss(ctx, vk::SemanticLossTables::of(tree));
   const vk::SemanticLoss::Plan plain = loss.plan(64 * 48, true);
   loss.set_max_slots(5);  // F's gradient over ceil(chunks / 5) accumulating dispatches
   const vk::SemanticLoss::Plan few = loss.plan(64 * 48, true);
@@ -270,7 +255,7 @@ TEST(VulkanSemanticLoss, SeveralHeadDispatchesAndRepeatsAreIdentical) {
 
   // The wide kernels (D = 550) the same way: chunks of 9 pixels (3 sub-blocks of 3), 4 slots.
   const ClassTree wide = ClassTree::flat(scannet_tree().class_list());
-  vk::SemanticLoss wide_loss(ctx, tables_of(wide));
+  vk::SemanticLoss wide_loss(ctx, vk::SemanticLossTables::of(wide));
   wide_loss.set_chunk_pixels(9);
   wide_loss.set_max_slots(4);
   const vk::SemanticLoss::Plan wp = wide_loss.plan(11 * 7, true);
@@ -290,7 +275,7 @@ TEST(VulkanSemanticLoss, SeveralHeadDispatchesAndRepeatsAreIdentical) {
 TEST(VulkanSemanticLoss, LongChunksStayWithinTheLoopLimit) {
   HS_REQUIRE_VULKAN(ctx);
   const ClassTree& tree = replica_tree();
-  vk::SemanticLoss loss(ctx, tables_of(tree));
+  vk::SemanticLoss loss(ctx, vk::SemanticLossTables::of(tree));
   loss.set_chunk_pixels(20000);
   const vk::SemanticLoss::Plan p = loss.plan(200 * 100, true);
   EXPECT_EQ(p.chunks, 1u);
@@ -318,7 +303,7 @@ TEST(VulkanSemanticLoss, LongChunksStayWithinTheLoopLimit) {
 TEST(VulkanSemanticLoss, NothingCountedGivesZeros) {
   HS_REQUIRE_VULKAN(ctx);
   const ClassTree& tree = replica_tree();
-  vk::SemanticLoss loss(ctx, tables_of(tree));
+  vk::SemanticLoss loss(ctx, vk::SemanticLossTables::of(tree));
   Device d(ctx);
   const LinearHead f(tree.dims(), tree.num_classes(), 3);
   const Input in = random_input(tree, 37, 29, 9, true);
@@ -356,7 +341,7 @@ TEST(VulkanSemanticLoss, NothingCountedGivesZeros) {
 TEST(VulkanSemanticLoss, TwoCallsInOneBatchKeepEachOthersValues) {
   HS_REQUIRE_VULKAN(ctx);
   const ClassTree& tree = replica_tree();
-  vk::SemanticLoss loss(ctx, tables_of(tree));  // one object: its scratch is reused in order
+  vk::SemanticLoss loss(ctx, vk::SemanticLossTables::of(tree));  // one object: its scratch is reused in order
   const LinearHead f(tree.dims(), tree.num_classes(), 13);
   const Input ia = random_input(tree, 64, 48, 21), ib = random_input(tree, 37, 29, 22);
   const Reference ra = cpu_loss(tree, f, ia, 5.f), rb = cpu_loss(tree, f, ib, 0.f);
@@ -386,7 +371,7 @@ TEST(VulkanSemanticLoss, TwoCallsInOneBatchKeepEachOthersValues) {
 
 TEST(VulkanSemanticLoss, BadTablesAndBuffersThrow) {
   HS_REQUIRE_VULKAN(ctx);
-  const vk::SemanticLossTables good = tables_of(replica_tree());
+  const vk::SemanticLossTables good = vk::SemanticLossTables::of(replica_tree());
   EXPECT_NO_THROW(vk::SemanticLoss(ctx, good));
   auto broken = [&](auto change) {
     vk::SemanticLossTables t = good;
@@ -434,7 +419,7 @@ TEST(VulkanSemanticLoss, BadTablesAndBuffersThrow) {
 TEST(VulkanSemanticLoss, PlansAndTimeAtReplicaSizes) {
   HS_REQUIRE_VULKAN(ctx);
   for (const ClassTree* tree : {&replica_tree(), &scannet_tree()}) {
-    vk::SemanticLoss loss(ctx, tables_of(*tree));
+    vk::SemanticLoss loss(ctx, vk::SemanticLossTables::of(*tree));
     const vk::SemanticLoss::Plan p = loss.plan(1200 * 680, true);
     std::printf("plan 1200x680 D %d K %d: %u vec4 registers, %u classes/head group, %u chunks of %u px, %u slots, "
                 "%u head dispatch(es), scratch %.1f MB, max loops %llu\n",
@@ -444,7 +429,7 @@ TEST(VulkanSemanticLoss, PlansAndTimeAtReplicaSizes) {
     EXPECT_LT(p.max_loops, 40000u);
   }
   const ClassTree& tree = replica_tree();
-  vk::SemanticLoss loss(ctx, tables_of(tree));
+  vk::SemanticLoss loss(ctx, vk::SemanticLossTables::of(tree));
   Device d(ctx);
   const LinearHead f(tree.dims(), tree.num_classes(), 17);
   const Input in = random_input(tree, 300, 170, 31);

@@ -1,9 +1,9 @@
-#include "slam/host_loops.h"
+#include "train/host_loops.h"
 
 #include "core/environment.h"
 
-namespace hierslam::slam {
+namespace hierslam::train {
 
 bool host_loops_forced() { return env::flag("HIERSLAM_HOST_LOOPS"); }
 
-}  // namespace hierslam::slam
+}  // namespace hierslam::train

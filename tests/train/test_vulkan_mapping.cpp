@@ -1,4 +1,4 @@
-// The Vulkan MapOptimizer (the mapping iteration on the device: loss, backward, Adam, prune)
+// The Vulkan map optimizer (the mapping iteration on the device: loss, backward, Adam, prune)
 // against the host loop on the CPU backend, the reference: the same views, iterations and
 // prunes give the same losses, the same survivors and the same parameters. Skips without a
 // Vulkan device.
@@ -17,10 +17,16 @@
 #include <hierslam/error.h>
 #include <hierslam/rasterizer.h>
 
-#include "slam/mapping/host_map_optimizer.h"
-#include "slam_scene.h"
+#include "slam/mapping/mapper.h"
+#include "slam/slam_scene.h"
+#include "train/map_optimizer.h"
+#include "train/semantic_term.h"
 
 using namespace hierslam;
+using train::MapAdamSettings;
+using train::MapLossWeights;
+using train::MapOptimizer;
+using train::MapOptimizerSetup;
 
 namespace {
 
@@ -70,18 +76,23 @@ GaussianMap map_to_optimise(const SynthScene& scene, int semantic_dims) {
   return map;
 }
 
-// A stand-in semantic loss: 0.5 mean (s - t)^2 against a fixed target per channel.
-double semantic_l2(const ImageF& s, ImageF* grad) {
-  *grad = ImageF(s.width, s.height, s.channels);
-  double loss = 0;
-  const double n = double(s.data.size());
-  for (size_t i = 0; i < s.data.size(); ++i) {
-    const double t = 0.05 * double(i % size_t(s.channels)), r = double(s.data[i]) - t;
-    loss += 0.5 * r * r / n;
-    grad->data[i] = float(r / n);
+// A stand-in semantic term with a host form only: 0.5 mean (s - t)^2 against a fixed target
+// per channel, on every view.
+class L2SemanticTerm final : public train::SemanticTerm {
+ public:
+  bool applies_to(int) const override { return true; }
+  double host_loss(int, int, const ImageF& s, ImageF* grad) override {
+    *grad = ImageF(s.width, s.height, s.channels);
+    double loss = 0;
+    const double n = double(s.data.size());
+    for (size_t i = 0; i < s.data.size(); ++i) {
+      const double t = 0.05 * double(i % size_t(s.channels)), r = double(s.data[i]) - t;
+      loss += 0.5 * r * r / n;
+      grad->data[i] = float(r / n);
+    }
+    return loss;
   }
-  return loss;
-}
+};
 
 struct Outcome {
   std::vector<double> losses;
@@ -91,13 +102,13 @@ struct Outcome {
 };
 
 // `map`: the map the optimizer was made for (the host optimizer works on it in place).
-Outcome optimise(MapOptimizer& opt, GaussianMap& map, const Views& views, int iterations, bool semantics) {
+Outcome optimise(MapOptimizer& opt, GaussianMap& map, const Views& views, int iterations) {
   Outcome out{{}, {}, {}, GaussianMap(map.semantic_dims())};
   for (size_t v = 0; v < views.frames.size(); ++v)
     opt.add_view(views.frames[v].color, views.frames[v].depth, views.cameras[v]);
   const float max_logit = float(std::log(0.005 / 0.995)), max_log_r = float(std::log(0.2));
   for (int it = 0; it < iterations; ++it) {
-    out.losses.push_back(opt.iterate(it % int(views.frames.size()), semantics ? SemanticLossFn(semantic_l2) : SemanticLossFn()));
+    out.losses.push_back(opt.iterate(it % int(views.frames.size())).total);
     if (it == 0 || it == iterations / 2) {
       out.removed.emplace_back();
       out.pruned.push_back(opt.prune(max_logit, max_log_r, &out.removed.back()));
@@ -168,18 +179,23 @@ struct Pair {
   Outcome cpu, dev;
 };
 Pair run_both(Rasterizer& vulkan, const GaussianMap& start, const Views& views, int iterations,
-              const RasterSettings& settings, bool semantics, const MapAdamSettings& adam = {}) {
-  const MapLossWeights loss;
+              const RasterSettings& settings, bool semantics) {
+  L2SemanticTerm l2;
+  MapOptimizerSetup setup;
+  setup.raster = settings;
+  setup.semantic = semantics ? &l2 : nullptr;
   auto cpu_raster = make_cpu_rasterizer();
   GaussianMap cpu_map = start, dev_map = start;
-  auto host = slam::make_host_map_optimizer(cpu_map, *cpu_raster, settings, loss, adam);
+  auto host = train::make_host_map_optimizer(cpu_map, *cpu_raster, setup);
   Pair p;
-  p.cpu = optimise(*host, cpu_map, views, iterations, semantics);
-  auto device = vulkan.device_map_optimizer(start, settings, loss, adam);
-  if (!device) throw Error("the Vulkan backend has no device map optimizer");
-  p.dev = optimise(*device, dev_map, views, iterations, semantics);
+  p.cpu = optimise(*host, cpu_map, views, iterations);
+  auto device = train::make_map_optimizer(dev_map, vulkan, setup);
+  if (!device->on_device()) throw Error("the Vulkan backend has no device map optimizer");
+  p.dev = optimise(*device, dev_map, views, iterations);
   return p;
 }
+
+MapOptimizerSetup plain_setup() { return MapOptimizerSetup{}; }
 
 }  // namespace
 
@@ -216,11 +232,11 @@ TEST_F(VulkanMapping, IterationsSendOnlyCountersOverTheBus) {
     return double(raster_->transferred_bytes() - before) / iterations;
   };
   GaussianMap map = map_to_optimise(scene, 0);
-  auto device = raster_->device_map_optimizer(map, RasterSettings{}, MapLossWeights{}, MapAdamSettings{});
-  ASSERT_TRUE(device);
+  auto device = train::make_map_optimizer(map, *raster_, plain_setup());
+  ASSERT_TRUE(device->on_device());
   const double device_bytes = per_iteration(*device);
   device->finish(map);
-  auto host = slam::make_host_map_optimizer(map, *raster_, RasterSettings{}, MapLossWeights{}, MapAdamSettings{});
+  auto host = train::make_host_map_optimizer(map, *raster_, plain_setup());
   const double host_bytes = per_iteration(*host);
   std::printf("bytes per mapping iteration: device loop %.0f, host loop %.0f (%zu Gaussians, 64x48)\n",
               device_bytes, host_bytes, map.size());
@@ -252,9 +268,9 @@ TEST_F(VulkanMapping, SemanticGroupStepsWithoutASemanticLoss) {
 TEST_F(VulkanMapping, BadViewsAreClearErrors) {
   const SynthScene scene = hierslam::testing::small_scene(48, 40, 2);
   const Views views = views_of(scene, 1);
-  const GaussianMap map = map_to_optimise(scene, 0);
-  auto opt = raster_->device_map_optimizer(map, RasterSettings{}, MapLossWeights{}, MapAdamSettings{});
-  ASSERT_TRUE(opt);
+  GaussianMap map = map_to_optimise(scene, 0);
+  auto opt = train::make_map_optimizer(map, *raster_, plain_setup());
+  ASSERT_TRUE(opt->on_device());
   const ImageF small(40, 40, 3);
   try {
     opt->add_view(small, views.frames[0].depth, views.cameras[0]);
@@ -264,51 +280,102 @@ TEST_F(VulkanMapping, BadViewsAreClearErrors) {
   }
   EXPECT_THROW(opt->iterate(0), Error);  // no view yet
   EXPECT_EQ(opt->add_view(views.frames[0].color, views.frames[0].depth, views.cameras[0]), 0);
-  EXPECT_GT(opt->iterate(0), 0.0);
+  EXPECT_GT(opt->iterate(0).total, 0.0);
   EXPECT_EQ(opt->size(), map.size());
 }
+
+namespace {
+
+// The tree form of a semantic term with what a test gives it: the tables, one view's
+// targets, the weights and possibly no F.
+class GivenTreeTerm final : public train::SemanticTerm, public train::TreeLossForm {
+ public:
+  GivenTreeTerm(train::SemanticLossTables tables, ImageI32 targets, SemanticLossWeights weights)
+      : tables_(std::move(tables)), targets_(std::move(targets)), weights_(weights) {}
+  bool applies_to(int view) const override { return view == 0; }
+  double host_loss(int, int, const ImageF&, ImageF*) override { throw Error("the host form was used"); }
+  TreeLossForm* tree_form() override { return this; }
+  const train::SemanticLossTables& tables() const override { return tables_; }
+  const ImageI32& targets(int, size_t* counted) const override {
+    *counted = 1;
+    return targets_;
+  }
+  SemanticLossWeights weights(int) const override { return weights_; }
+  const float* head() const override { return nullptr; }
+  double step(int, const train::SemanticTermResult&) override { return 0; }
+
+ private:
+  train::SemanticLossTables tables_;
+  ImageI32 targets_;
+  SemanticLossWeights weights_;
+};
+
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return std::string(e.what());
+  }
+  return std::string("no error");
+}
+
+}  // namespace
 
 TEST_F(VulkanMapping, BadSemanticInputsAreClearErrors) {
   const ClassTree tree = ClassTree::load(std::string(HIERSLAM_SOURCE_DIR) + "/data/trees/replica.json");
   const SynthScene scene = hierslam::testing::small_scene(48, 40, 2);
   const Views views = views_of(scene, 1);
-  RasterSettings settings;
-  settings.render_semantics = true;
-  const GaussianMap map = map_to_optimise(scene, tree.dims());
-  auto opt = raster_->device_map_optimizer(map, settings, MapLossWeights{}, MapAdamSettings{});
-  ASSERT_TRUE(opt);
-  ASSERT_TRUE(opt->computes_semantic_loss());
-  opt->add_view(views.frames[0].color, views.frames[0].depth, views.cameras[0]);
-  const auto message = [](const std::function<void()>& f) {
-    try {
-      f();
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
-  SemanticTerm term;
-  term.inter = 1;
-  EXPECT_NE(message([&] { opt->iterate_with_semantics(0, term, nullptr); }).find("before set_semantic_loss"),
-            std::string::npos);
-  SemanticLossTables wrong = slam::semantic_loss_tables(tree);
+  MapOptimizerSetup setup;
+  setup.raster.render_semantics = true;
+  GaussianMap map = map_to_optimise(scene, tree.dims());
+  const ImageI32 targets = semantic_targets(tree, views.frames[0].labels);
+  SemanticLossWeights inter_only;
+  inter_only.cross = 0;
+
+  // A tree of another width than the map's embeddings.
+  train::SemanticLossTables wrong = train::SemanticLossTables::of(tree);
   wrong.dims += 1;
-  EXPECT_NE(message([&] { opt->set_semantic_loss(wrong); }).find("D = " + std::to_string(tree.dims() + 1)),
+  GivenTreeTerm wide(wrong, targets, inter_only);
+  setup.semantic = &wide;
+  EXPECT_NE(message_of([&] { train::make_map_optimizer(map, *raster_, setup); }).find("D = " + std::to_string(tree.dims() + 1)),
             std::string::npos);
-  opt->set_semantic_loss(slam::semantic_loss_tables(tree));
-  EXPECT_NE(message([&] { opt->iterate_with_semantics(0, term, nullptr); }).find("no semantic targets"),
+  // Targets of another size than the view.
+  GivenTreeTerm small(train::SemanticLossTables::of(tree), ImageI32(40, 40, 1), inter_only);
+  setup.semantic = &small;
+  {
+    auto opt = train::make_map_optimizer(map, *raster_, setup);
+    EXPECT_NE(message_of([&] { opt->add_view(views.frames[0].color, views.frames[0].depth, views.cameras[0]); })
+                  .find("40x40x1"),
+              std::string::npos);
+  }
+  // A cross term without F's parameters.
+  SemanticLossWeights with_cross;
+  with_cross.cross = 1;
+  GivenTreeTerm headless(train::SemanticLossTables::of(tree), targets, with_cross);
+  setup.semantic = &headless;
+  auto opt = train::make_map_optimizer(map, *raster_, setup);
+  ASSERT_TRUE(opt->on_device());
+  opt->add_view(views.frames[0].color, views.frames[0].depth, views.cameras[0]);
+  EXPECT_NE(message_of([&] { opt->iterate(0); }).find("F's parameters"), std::string::npos);
+}
+
+TEST_F(VulkanMapping, TheOptimizerHoldsTheResidentMapUntilFinish) {
+  // Until finish() the resident map is the optimizer's copy, ahead of the host's: the
+  // rasterizer refuses to render and no second device loop starts; after it both work again.
+  const SynthScene scene = hierslam::testing::small_scene(48, 40, 2);
+  const Views views = views_of(scene, 1);
+  GaussianMap map = map_to_optimise(scene, 0);
+  auto opt = train::make_map_optimizer(map, *raster_, plain_setup());
+  opt->add_view(views.frames[0].color, views.frames[0].depth, views.cameras[0]);
+  opt->iterate(0);
+  EXPECT_NE(message_of([&] { raster_->forward(map, views.cameras[0], RasterSettings{}); })
+                .find("while a device map optimizer holds the resident map"),
             std::string::npos);
-  EXPECT_NE(message([&] { opt->set_view_targets(0, ImageI32(40, 40, 1), 0); }).find("40x40x1"), std::string::npos);
-  term.cross = 1;  // without F
-  opt->set_view_targets(0, semantic_targets(tree, views.frames[0].labels), 1);
-  EXPECT_NE(message([&] { opt->iterate_with_semantics(0, term, nullptr); }).find("F's parameters"), std::string::npos);
-  // The host optimizer leaves the semantic loss to its caller and says so.
-  auto cpu = make_cpu_rasterizer();
-  GaussianMap host_map = map;
-  auto host = slam::make_host_map_optimizer(host_map, *cpu, settings, MapLossWeights{}, MapAdamSettings{});
-  EXPECT_FALSE(host->computes_semantic_loss());
-  EXPECT_NE(message([&] { host->set_semantic_loss(slam::semantic_loss_tables(tree)); }).find("SemanticLossFn"),
+  GaussianMap other = map;
+  EXPECT_NE(message_of([&] { train::make_map_optimizer(other, *raster_, plain_setup()); }).find("cannot start"),
             std::string::npos);
+  opt->finish(map);
+  EXPECT_NO_THROW(raster_->forward(map, views.cameras[0], RasterSettings{}));
 }
 
 TEST_F(VulkanMapping, PruningEverythingLeavesAnEmptyMapThatStillIterates) {
@@ -316,14 +383,14 @@ TEST_F(VulkanMapping, PruningEverythingLeavesAnEmptyMapThatStillIterates) {
   const Views views = views_of(scene, 1);
   GaussianMap map = map_to_optimise(scene, 2);
   const size_t n = map.size();
-  auto opt = raster_->device_map_optimizer(map, RasterSettings{}, MapLossWeights{}, MapAdamSettings{});
-  ASSERT_TRUE(opt);
+  auto opt = train::make_map_optimizer(map, *raster_, plain_setup());
+  ASSERT_TRUE(opt->on_device());
   opt->add_view(views.frames[0].color, views.frames[0].depth, views.cameras[0]);
-  const double first = opt->iterate(0);
+  const double first = opt->iterate(0).total;
   EXPECT_EQ(opt->prune(1e30f, -1e30f), n);  // every opacity below, every radius above
   EXPECT_EQ(opt->size(), 0u);
   // Nothing rendered: the loss is the observation against black and zero depth.
-  const double empty = opt->iterate(0);
+  const double empty = opt->iterate(0).total;
   EXPECT_TRUE(std::isfinite(empty));
   EXPECT_GT(empty, first);
   opt->finish(map);
@@ -333,8 +400,8 @@ TEST_F(VulkanMapping, PruningEverythingLeavesAnEmptyMapThatStillIterates) {
 
 TEST_F(VulkanMapping, SemanticLossOnTheDeviceMatchesTheHostTrainer) {
   // A mapping step with the hierarchical semantic loss through optimize_map: on the CPU the
-  // host loop calls SemanticTrainer::mapping_iteration; on Vulkan the optimizer computes the
-  // loss on the device (targets up once, F's parameters up and its gradient down each
+  // host loop uses the term's host form (SemanticTrainer::mapping_iteration); on Vulkan the
+  // optimizer computes the loss on the device from its tree form (targets up once, F's parameters up and its gradient down each
   // iteration) and the trainer steps F. Same map, same F after the step.
   const ClassTree tree = ClassTree::load(std::string(HIERSLAM_SOURCE_DIR) + "/data/trees/replica.json");
   const SynthScene scene = hierslam::testing::small_scene(48, 40, 3);  // Replica's classes

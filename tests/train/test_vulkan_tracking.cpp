@@ -12,8 +12,8 @@
 #include <hierslam/error.h>
 #include <hierslam/rasterizer.h>
 
-#include "slam/tracking/pose_objective.h"
-#include "slam_scene.h"
+#include "train/pose_objective.h"
+#include "slam/slam_scene.h"
 
 using namespace hierslam;
 
@@ -59,14 +59,14 @@ class VulkanTracking : public ::testing::Test {
 
 TEST_F(VulkanTracking, DeviceObjectiveMatchesTheHostObjective) {
   auto cpu = make_cpu_rasterizer();
-  auto host = tracking::make_host_pose_objective(map_, frame_, *cpu, config_);
+  auto host = train::make_host_pose_objective(map_, frame_, *cpu, config_);
   bool on_device = false;
-  auto device = tracking::make_pose_objective(map_, frame_, *raster_, config_, &on_device);
+  auto device = train::make_pose_objective(map_, frame_, *raster_, config_, &on_device);
   ASSERT_TRUE(on_device);
   for (const auto& [dx, rot] : {std::pair{0.0, 0.0}, {0.01, 0.0}, {-0.02, 0.01}, {0.005, -0.02}}) {
     SCOPED_TRACE("pose offset " + std::to_string(dx) + " m, " + std::to_string(rot) + " rad");
-    const PoseLoss c = host->evaluate(pose(dx, rot), true);
-    const PoseLoss d = device->evaluate(pose(dx, rot), true);
+    const train::PoseLoss c = host->evaluate(pose(dx, rot), true);
+    const train::PoseLoss d = device->evaluate(pose(dx, rot), true);
     ASSERT_GT(c.masked_pixels, 500u);
     EXPECT_EQ(d.valid_pixels, c.valid_pixels);
     // A pixel whose silhouette sits within float noise of the threshold may flip.
@@ -76,15 +76,16 @@ TEST_F(VulkanTracking, DeviceObjectiveMatchesTheHostObjective) {
     EXPECT_NEAR(d.value, c.value, 1e-5 * c.value);
     EXPECT_LT((d.gradient - c.gradient).norm(), 1e-3 * c.gradient.norm()) << "device " << d.gradient.transpose()
                                                                           << "\ncpu    " << c.gradient.transpose();
-    const PoseLoss value_only = device->evaluate(pose(dx, rot), false);
+    const train::PoseLoss value_only = device->evaluate(pose(dx, rot), false);
     EXPECT_EQ(value_only.value, d.value);
     EXPECT_TRUE(value_only.gradient.isZero());
   }
 }
 
 TEST_F(VulkanTracking, EvaluationsSendOnlyTheLossAndTheGradient) {
-  auto device = raster_->device_pose_objective(map_, frame_.color, frame_.depth, frame_.intrinsics, PoseLossWeights{});
-  ASSERT_TRUE(device);
+  bool on_device = false;
+  auto device = train::make_pose_objective(map_, frame_, *raster_, TrackingConfig{}, &on_device);
+  ASSERT_TRUE(on_device);
   const uint64_t before = raster_->transferred_bytes();
   const int evaluations = 5;
   for (int i = 0; i < evaluations; ++i) device->evaluate(pose(0.002 * i, 0.0), true);
@@ -95,11 +96,33 @@ TEST_F(VulkanTracking, EvaluationsSendOnlyTheLossAndTheGradient) {
 }
 
 TEST_F(VulkanTracking, AFrameOfTheWrongSizeIsAClearError) {
-  const ImageF small(32, 24, 3), small_depth(32, 24, 1);
+  Frame small = frame_;
+  small.color = ImageF(32, 24, 3);
+  small.depth = ImageF(32, 24, 1);
   try {
-    raster_->device_pose_objective(map_, small, small_depth, frame_.intrinsics, PoseLossWeights{});
+    train::make_pose_objective(map_, small, *raster_, TrackingConfig{});
     FAIL() << "a frame of the wrong size was accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("32x24x3"), std::string::npos) << e.what();
   }
+}
+
+TEST_F(VulkanTracking, TheObjectiveHoldsTheResidentMap) {
+  // While a device objective lives, the rasterizer's resident map is its copy: the rasterizer
+  // refuses to render, and no second device loop starts; afterwards both work again.
+  const Camera camera{frame_.intrinsics, pose(0.0, 0.0)};
+  {
+    auto device = train::make_pose_objective(map_, frame_, *raster_, TrackingConfig{});
+    try {
+      raster_->forward(map_, camera, RasterSettings{});
+      FAIL() << "the rasterizer rendered while a device objective held its map";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("a device pose objective holds the resident map"), std::string::npos)
+          << e.what();
+    }
+    EXPECT_THROW(train::make_pose_objective(map_, frame_, *raster_, TrackingConfig{}), Error);
+  }
+  EXPECT_NO_THROW(raster_->forward(map_, camera, RasterSettings{}));
+  auto again = train::make_pose_objective(map_, frame_, *raster_, TrackingConfig{});
+  EXPECT_GT(again->evaluate(camera.world_to_camera, false).value, 0.0);
 }

@@ -1,0 +1,94 @@
+#pragma once
+// The semantic part of the mapping loss, a strategy a map optimizer is given at construction
+// (MapOptimizerSetup::semantic). Every optimizer can use its host form: the loss and its
+// gradient on the rendered semantic channels. The hierarchical loss of a class tree also has a
+// tree form, the inputs for an optimizer that computes that loss itself (the Vulkan one, on the
+// device): the tree's tables, each view's class targets, the weights and F, and F's step on the
+// gradient the optimizer hands back.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <hierslam/image.h>
+#include <hierslam/semantics.h>
+
+namespace hierslam::train {
+
+/// What an optimizer needs of a class tree to compute the hierarchical semantic loss itself.
+struct SemanticLossTables {
+  int dims = 0;                       ///< D
+  int classes = 0;                    ///< K
+  std::vector<int32_t> level_offset;  ///< per level: the first channel of its block
+  std::vector<int32_t> level_size;    ///< per level: the channels of its block
+  std::vector<int32_t> class_code;    ///< K x levels: class k's target within each block
+
+  static SemanticLossTables of(const ClassTree& tree);
+};
+
+/// What an optimizer that computed the hierarchical loss hands back.
+struct SemanticTermResult {
+  double inter = 0, cross = 0;   ///< the unweighted means (SemanticLossValue's)
+  size_t pixels = 0;             ///< the view's counted pixels
+  std::vector<float> head_grad;  ///< dL/dW (K x D) then dL/db (K), when the cross weight is on
+};
+
+class TreeLossForm;
+
+class SemanticTerm {
+ public:
+  virtual ~SemanticTerm() = default;
+  /// Whether the term has a loss on view `view` (a view without labels has none).
+  virtual bool applies_to(int view) const = 0;
+  /// The host form: in iteration `iteration` (counted from 0 within the mapping step), the
+  /// term's loss on view `view`'s rendered channels (W x H x D), dL/d(rendered) into `grad`.
+  virtual double host_loss(int iteration, int view, const ImageF& rendered, ImageF* grad) = 0;
+  /// The tree form, when the term is the hierarchical loss of a tree (null otherwise: an
+  /// optimizer then uses the host form).
+  virtual TreeLossForm* tree_form() { return nullptr; }
+};
+
+class TreeLossForm {
+ public:
+  virtual ~TreeLossForm() = default;
+  virtual const SemanticLossTables& tables() const = 0;
+  /// View `view`'s per-pixel class indices (-1 = not counted; semantics.h's semantic_targets)
+  /// and in `counted` how many are counted.
+  virtual const ImageI32& targets(int view, size_t* counted) const = 0;
+  /// The weights of iteration `iteration` (the mapping's semantic weight included).
+  virtual SemanticLossWeights weights(int iteration) const = 0;
+  /// F's parameters, K x D weights (row k = class k) then K biases.
+  virtual const float* head() const = 0;
+  /// After the optimizer computed iteration `iteration`'s loss with weights(iteration): F's
+  /// step on result.head_grad; returns the term's loss (inter * L_inter + cross * L_cross).
+  virtual double step(int iteration, const SemanticTermResult& result) = 0;
+};
+
+/// The hierarchical semantic loss of `trainer` (its tree, schedule and F) on the views' labels
+/// (label images of class ids, one per view in add_view order; empty = no term on that view),
+/// scaled by the mapping's semantic `weight`. `trainer` and `labels` must outlive it.
+class HierarchicalSemanticTerm final : public SemanticTerm, public TreeLossForm {
+ public:
+  HierarchicalSemanticTerm(SemanticTrainer& trainer, const std::vector<const ImageI32*>& labels, double weight);
+
+  bool applies_to(int view) const override;
+  double host_loss(int iteration, int view, const ImageF& rendered, ImageF* grad) override;
+  TreeLossForm* tree_form() override { return this; }
+
+  const SemanticLossTables& tables() const override { return tables_; }
+  const ImageI32& targets(int view, size_t* counted) const override;
+  SemanticLossWeights weights(int iteration) const override;
+  const float* head() const override;
+  double step(int iteration, const SemanticTermResult& result) override;
+
+ private:
+  SemanticTrainer& trainer_;
+  std::vector<const ImageI32*> labels_;
+  double weight_;
+  SemanticLossTables tables_;
+  // The class targets of each view, made on first use.
+  mutable std::vector<ImageI32> targets_;
+  mutable std::vector<size_t> counted_;
+  mutable std::vector<bool> made_;
+};
+
+}  // namespace hierslam::train
