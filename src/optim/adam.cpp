@@ -13,25 +13,30 @@ void Adam::reset(size_t n) {
   t_ = 0;
 }
 
-void Adam::step(float* params, const float* grads, size_t n, double lr) {
-  if (n != m_.size())
-    throw Error("Adam: " + std::to_string(n) + " parameters, state sized for " +
-                std::to_string(m_.size()));
-  ++t_;
-  const float b1 = float(settings_.beta1), b2 = float(settings_.beta2);
-  const float eps = float(settings_.eps);
+void adam_update(const AdamSettings& settings, int t, float* params, const float* grads, float* m, float* v,
+                 size_t n, double lr) {
+  const float b1 = float(settings.beta1), b2 = float(settings.beta2);
+  const float eps = float(settings.eps);
   // Bias corrections folded into the step size and the epsilon, as PyTorch does.
-  const double c1 = 1.0 - std::pow(settings_.beta1, t_), c2 = 1.0 - std::pow(settings_.beta2, t_);
+  const double c1 = 1.0 - std::pow(settings.beta1, t), c2 = 1.0 - std::pow(settings.beta2, t);
   const float step = float(lr / c1);
   const float inv_sqrt_c2 = float(1.0 / std::sqrt(c2));
 #pragma omp parallel for schedule(static)
   for (long long ii = 0; ii < static_cast<long long>(n); ++ii) {
     const size_t i = size_t(ii);
     const float g = grads[i];
-    m_[i] = b1 * m_[i] + (1.f - b1) * g;
-    v_[i] = b2 * v_[i] + (1.f - b2) * g * g;
-    params[i] -= step * m_[i] / (std::sqrt(v_[i]) * inv_sqrt_c2 + eps);
+    m[i] = b1 * m[i] + (1.f - b1) * g;
+    v[i] = b2 * v[i] + (1.f - b2) * g * g;
+    params[i] -= step * m[i] / (std::sqrt(v[i]) * inv_sqrt_c2 + eps);
   }
+}
+
+void Adam::step(float* params, const float* grads, size_t n, double lr) {
+  if (n != m_.size())
+    throw Error("Adam: " + std::to_string(n) + " parameters, state sized for " +
+                std::to_string(m_.size()));
+  ++t_;
+  adam_update(settings_, t_, params, grads, m_.data(), v_.data(), n, lr);
 }
 
 void Adam::remove_if(const std::vector<unsigned char>& remove, size_t stride) {

@@ -13,15 +13,21 @@ struct AdamSettings {
   double eps = 1e-15;  // the reference's mapping eps
 };
 
+/// One Adam update of params[0..n) on moments m, v held by the caller, as step `t` (counted
+/// from 1: the bias corrections' exponent):
+///   m = b1 m + (1 - b1) g,  v = b2 v + (1 - b2) g^2,
+///   p -= lr * (m / (1 - b1^t)) / (sqrt(v / (1 - b2^t)) + eps).
+void adam_update(const AdamSettings& settings, int t, float* params, const float* grads, float* m, float* v,
+                 size_t n, double lr);
+
 class Adam {
  public:
   explicit Adam(AdamSettings settings = {}) : settings_(settings) {}
 
   /// Forgets the moments and the step count, sized for n parameters.
   void reset(size_t n);
-  /// One update of params[0..n) with gradients grads[0..n) and step size lr:
-  ///   m = b1 m + (1 - b1) g,  v = b2 v + (1 - b2) g^2,
-  ///   p -= lr * (m / (1 - b1^t)) / (sqrt(v / (1 - b2^t)) + eps).
+  /// One update of params[0..n) with gradients grads[0..n) and step size lr (adam_update on
+  /// the optimizer's moments, as its next step).
   void step(float* params, const float* grads, size_t n, double lr);
   /// Keeps the moments of the entries whose flag is zero, in order (after a map prune).
   void remove_if(const std::vector<unsigned char>& remove, size_t stride);

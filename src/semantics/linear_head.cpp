@@ -56,16 +56,17 @@ void LinearHead::adam_step(const Gradient& gradient) {
   std::vector<float> g(params_.size());
   std::copy(gradient.weights.begin(), gradient.weights.end(), g.begin());
   std::copy(gradient.bias.begin(), gradient.bias.end(), g.begin() + nw);
+  if (adam_.first_moment.size() != g.size() || adam_.second_moment.size() != g.size())
+    throw Error("LinearHead::adam_step: Adam moments of " + std::to_string(adam_.first_moment.size()) +
+                " values, the head has " + std::to_string(g.size()) + " parameters (reset_optimizer first)");
+  // The update on the head's own moments (the checkpointed AdamState), in place.
   optim::AdamSettings settings;
   settings.beta1 = beta1_;
   settings.beta2 = beta2_;
   settings.eps = eps_;
-  optim::Adam adam(settings);
-  adam.restore(std::move(adam_.first_moment), std::move(adam_.second_moment), adam_.steps);
-  adam.step(params_.data(), g.data(), g.size(), lr_);
-  adam_.first_moment = adam.first_moment();
-  adam_.second_moment = adam.second_moment();
-  adam_.steps = adam.steps();
+  ++adam_.steps;
+  optim::adam_update(settings, adam_.steps, params_.data(), g.data(), adam_.first_moment.data(),
+                     adam_.second_moment.data(), g.size(), lr_);
 }
 
 void LinearHead::restore_optimizer_state(AdamState state) {

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <new>
 #include <vector>
 
 #if defined(__SSE2__)
@@ -25,6 +26,24 @@ static_assert(HS_TILE_SIZE == 16, "a tile row is one 16-lane vector");
 
 typedef float vf __attribute__((vector_size(64)));
 typedef int32_t vi __attribute__((vector_size(64)));
+
+/// Buffers of vf, 64-byte aligned: the blends read them with aligned vector moves, and
+/// std::allocator<vf> does not give that alignment in every instruction set's translation unit
+/// (the AVX2 one got 16-byte aligned blocks).
+template <class T>
+struct Aligned64 {
+  using value_type = T;
+  Aligned64() = default;
+  template <class U>
+  Aligned64(const Aligned64<U>&) {}
+  T* allocate(size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(64))); }
+  void deallocate(T* p, size_t) { ::operator delete(p, std::align_val_t(64)); }
+  template <class U>
+  bool operator==(const Aligned64<U>&) const { return true; }
+  template <class U>
+  bool operator!=(const Aligned64<U>&) const { return false; }
+};
+using vf_buffer = std::vector<vf, Aligned64<vf>>;
 
 inline vf splat(float x) { return vf{} + x; }
 inline vi splat_i(int32_t x) { return vi{} + x; }
@@ -233,6 +252,26 @@ inline void prefetch_key(const GaussianView<float>& g, const Projected<float>& p
   if (g.semantic_dims) prefetch_lines(&g.semantics[size_t(g.semantic_dims) * gi], g.semantic_dims);
 }
 
+/// One Gaussian as the blends read it for a key: its 2D mean, conic, opacity, depth and colour.
+struct KeyGaussian {
+  float u, v, A, B, C, o, z;
+  const float* c;
+};
+
+__attribute__((always_inline)) inline KeyGaussian key_gaussian(const GaussianView<float>& g,
+                                                               const Projected<float>& proj, uint32_t gi) {
+  KeyGaussian k;
+  k.u = proj.mean2d[2 * gi];
+  k.v = proj.mean2d[2 * gi + 1];
+  k.A = proj.conic[3 * gi];
+  k.B = proj.conic[3 * gi + 1];
+  k.C = proj.conic[3 * gi + 2];
+  k.o = proj.opacity[gi];
+  k.z = proj.p_cam[3 * gi + 2];
+  k.c = g.colors + 3 * gi;
+  return k;
+}
+
 inline vf lane_x(int tx0) {
   vf x;
   for (int i = 0; i < 16; ++i) x[i] = float(tx0 + i);
@@ -274,8 +313,8 @@ inline void blend_forward_impl(const GaussianView<float>& g, const Projected<flo
   {
     vf T[16], rgb[3][16], depth[16], sil[16];
     vi last[16], done[16], blended[16];
-    std::vector<vf> sem(size_t(HS_TILE_PIXELS) * SB);  // [pixel][channel block]
-    std::vector<vf> h_dyn(kSB >= 0 ? 0 : SB);            // the Gaussian's embedding, padded
+    vf_buffer sem(size_t(HS_TILE_PIXELS) * SB);  // [pixel][channel block]
+    vf_buffer h_dyn(kSB >= 0 ? 0 : SB);            // the Gaussian's embedding, padded
     vf h_fixed[kSB > 0 ? kSB : 1];
     vf* h_blocks = kSB >= 0 ? h_fixed : h_dyn.data();
 
@@ -292,7 +331,7 @@ inline void blend_forward_impl(const GaussianView<float>& g, const Projected<flo
         done[r] = outside_image;
       }
       if constexpr (kSB != 0) std::fill(sem.begin(), sem.end(), splat(0.f));
-      uint32_t live_rows = rows == 32 ? ~0u : (1u << rows) - 1;  // rows not yet all done
+      uint32_t live_rows = (1u << rows) - 1;  // rows not yet all done (rows <= 16)
 
       const uint64_t begin = bins.tile_ranges[2 * tile], end = bins.tile_ranges[2 * tile + 1];
       for (uint64_t k = begin; k < end && live_rows; ++k) {
@@ -303,16 +342,15 @@ inline void blend_forward_impl(const GaussianView<float>& g, const Projected<flo
         const int y0 = std::max(box[1], ty0 + __builtin_ctz(live_rows));
         const int y1 = std::min(box[3], ty0 + 31 - __builtin_clz(live_rows));
         if (y0 > y1) continue;
-        const float u = proj.mean2d[2 * gi], v = proj.mean2d[2 * gi + 1];
-        const float A = proj.conic[3 * gi], B = proj.conic[3 * gi + 1], C = proj.conic[3 * gi + 2];
-        const float o = proj.opacity[gi], z = proj.p_cam[3 * gi + 2];
-        const float* c = g.colors + 3 * gi;
+        const KeyGaussian kg = key_gaussian(g, proj, gi);
+        const float z = kg.z;
+        const float* c = kg.c;
         if constexpr (kSB != 0) {
           const size_t at = size_t(g.semantic_dims) * gi;
           load_padded<kSB>(g.semantics + at, sem_values - at, D, SB, h_blocks);
         }
         const vi position = splat_i(int32_t(k - begin) + 1);
-        const KeyTerms kt = key_terms(px, u, v, A, B, C, o);
+        const KeyTerms kt = key_terms(px, kg.u, kg.v, kg.A, kg.B, kg.C, kg.o);
 
         // All footprints first: the rows are independent, so their exp chains overlap.
         RowFootprint f_rows[HS_TILE_SIZE];
@@ -414,8 +452,8 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
     vf T[16], P[16], dl_rgb[3][16], dl_depth[16], dl_sil[16];
     vi last[16];
     const int SB = kSB >= 0 ? kSB : semantic_blocks(DS);
-    std::vector<vf> dl_sem(size_t(HS_TILE_PIXELS) * SB);  // [pixel][channel block]
-    std::vector<vf> dyn(kSB >= 0 ? 0 : 2 * SB);
+    vf_buffer dl_sem(size_t(HS_TILE_PIXELS) * SB);  // [pixel][channel block]
+    vf_buffer dyn(kSB >= 0 ? 0 : 2 * SB);
     vf fixed[2 * (kSB > 0 ? kSB : 1)];
     vf* h_blocks = kSB >= 0 ? fixed : dyn.data();
     vf* acc_sem = h_blocks + SB;
@@ -491,10 +529,9 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
           std::fill(rec, rec + RW, 0.f);
           continue;
         }
-        const float u = proj.mean2d[2 * gi], v = proj.mean2d[2 * gi + 1];
-        const float A = proj.conic[3 * gi], B = proj.conic[3 * gi + 1], C = proj.conic[3 * gi + 2];
-        const float o = proj.opacity[gi], z = proj.p_cam[3 * gi + 2];
-        const float* c = g.colors + 3 * gi;
+        const KeyGaussian kg = key_gaussian(g, proj, gi);
+        const float v = kg.v, A = kg.A, B = kg.B, C = kg.C, z = kg.z;
+        const float* c = kg.c;
         if constexpr (kSB != 0) {
           const size_t at = size_t(g.semantic_dims) * gi;
           load_padded<kSB>(g.semantics + at, sem_values - at, DS, SB, h_blocks);
@@ -505,7 +542,7 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
            acc_o = acc_mx, acc_r = acc_mx, acc_g = acc_mx, acc_b = acc_mx, acc_z = acc_mx;
         bool touched = false;
 
-        const KeyTerms kt = key_terms(px, u, v, A, B, C, o);
+        const KeyTerms kt = key_terms(px, kg.u, v, A, B, C, kg.o);
         RowFootprint f_rows[HS_TILE_SIZE];
         for (int py = y0; py <= y1; ++py) f_rows[py - y0] = footprint(kt, float(py));
         for (int py = y0; py <= y1; ++py) {

@@ -32,6 +32,11 @@ class Buffer {
   /// the contents are NOT kept. A buffer always has storage (256 bytes at least) once ensured,
   /// so that it can be bound even when empty.
   void ensure(size_t bytes);
+  /// ensure() for `count` elements of T (float, int32_t, uint32_t: the shaders' words).
+  template <typename T>
+  void ensure_of(size_t count) {
+    ensure(count * sizeof(T));
+  }
   /// Like ensure() but keeps the first `keep` bytes of the contents when growing.
   void ensure_keep(size_t bytes, size_t keep);
   void upload(const void* src, size_t bytes, size_t offset = 0);

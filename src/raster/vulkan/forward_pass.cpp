@@ -66,6 +66,34 @@ ForwardPass::ForwardPass(std::shared_ptr<Context> ctx)
       batch_(ctx) {}
 
 void ForwardPass::run(VulkanState& s, bool render_semantics, RenderResult& out, bool download_images) {
+  begin(s, render_semantics);
+  auto t0 = Clock::now();
+  record_project(s);
+  batch_.submit_and_wait();
+  out.stats.project_ms = ms_since(t0);
+
+  t0 = Clock::now();
+  uint32_t visible = 0;
+  s.K = count_keys(s, &visible);
+  out.stats.sort_ms = ms_since(t0);
+
+  t0 = Clock::now();
+  record_keys(s);
+  batch_.submit_and_wait();
+  out.stats.sort_ms += ms_since(t0);
+
+  t0 = Clock::now();
+  blend(s);
+  const size_t pairs = download_images ? read_outputs(s, out) : 0;
+  out.stats.blend_ms = ms_since(t0);
+
+  out.stats.gaussians = s.N;
+  out.stats.visible = visible;
+  out.stats.intersections = s.K;
+  out.stats.pairs = pairs;
+}
+
+void ForwardPass::begin(VulkanState& s, bool render_semantics) {
   const DeviceMap& map = *s.map;
   const size_t N = map.count();
   if (N >= std::numeric_limits<uint32_t>::max())
@@ -78,120 +106,121 @@ void ForwardPass::run(VulkanState& s, bool render_semantics, RenderResult& out, 
   s.tiles_y = (s.height + HS_TILE_SIZE - 1) / HS_TILE_SIZE;
   s.tiles = size_t(s.tiles_x) * s.tiles_y;
   s.semantics_rendered = render_semantics && s.D > 0;
-  const size_t pixels = size_t(s.width) * s.height;
-  Batch& b = batch_;
+}
 
-  // (1) project + cull
-  auto t0 = Clock::now();
-  s.p_cam.ensure(12 * N);
-  s.mean2d.ensure(8 * N);
-  s.cov2d.ensure(12 * N);
-  s.conic.ensure(12 * N);
-  s.opacity.ensure(4 * N);
-  s.pixel_box.ensure(16 * N);
-  s.tiles_touched.ensure(4 * N);
-  s.counters.ensure(16);
-  b.fill(s.counters, 0, 16);
-  b.dispatch_items(project_,
-                   {&map.means, &map.log_radii, &map.opacity_logits, &s.p_cam, &s.mean2d, &s.cov2d,
-                    &s.conic, &s.opacity, &s.pixel_box, &s.tiles_touched, &s.counters},
-                   ProjectPush{s.camera, uint32_t(N)}, N);
-  b.submit_and_wait();
-  out.stats.project_ms = ms_since(t0);
+// (1) project + cull, one invocation per Gaussian.
+void ForwardPass::record_project(VulkanState& s) {
+  const DeviceMap& map = *s.map;
+  const size_t N = s.N;
+  s.p_cam.ensure_of<float>(3 * N);
+  s.mean2d.ensure_of<float>(2 * N);
+  s.cov2d.ensure_of<float>(3 * N);
+  s.conic.ensure_of<float>(3 * N);
+  s.opacity.ensure_of<float>(N);
+  s.pixel_box.ensure_of<int32_t>(4 * N);
+  s.tiles_touched.ensure_of<uint32_t>(N);
+  s.counters.ensure_of<uint32_t>(4);
+  batch_.fill(s.counters, 0, 4 * sizeof(uint32_t));
+  batch_.dispatch_items(project_,
+                        {&map.means, &map.log_radii, &map.opacity_logits, &s.p_cam, &s.mean2d, &s.cov2d,
+                         &s.conic, &s.opacity, &s.pixel_box, &s.tiles_touched, &s.counters},
+                        ProjectPush{s.camera, uint32_t(N)}, N);
+}
 
-  // (2) exclusive scan of the tiles touched; K = offsets[N]
-  t0 = Clock::now();
-  s.offsets.ensure(4 * (N + 1));
-  scan_.record(b, s.tiles_touched, s.offsets, uint32_t(N), uint32_t(N + 1));
-  b.submit_and_wait();
-  uint32_t K32 = 0, visible = 0;
-  s.offsets.download(&K32, 4, 4 * N);
-  s.counters.download(&visible, 4);
+// (2) the exclusive scan of the tiles touched (submitted here); K = offsets[N], the key count
+// the host needs to size the key buffers. Checks that the keys fit the device.
+uint64_t ForwardPass::count_keys(VulkanState& s, uint32_t* visible) {
+  const size_t N = s.N;
+  s.offsets.ensure_of<uint32_t>(N + 1);
+  scan_.record(batch_, s.tiles_touched, s.offsets, uint32_t(N), uint32_t(N + 1));
+  batch_.submit_and_wait();
+  uint32_t K32 = 0;
+  s.offsets.download(&K32, sizeof K32, N * sizeof(uint32_t));
+  s.counters.download(visible, sizeof *visible);
   uint64_t K = K32;
   // 32-bit offsets: a frame with 2^32 or more intersections would wrap. Only when that is
   // possible at all (N times the tile count) are the counts summed again in 64 bits.
   if (uint64_t(N) * s.tiles > std::numeric_limits<uint32_t>::max()) {
     std::vector<uint32_t> touched(N);
-    s.tiles_touched.download(touched.data(), 4 * N);
+    s.tiles_touched.download(touched.data(), N * sizeof(uint32_t));
     K = std::accumulate(touched.begin(), touched.end(), uint64_t(0));
   }
   if (K > std::numeric_limits<uint32_t>::max())
     throw Error("rasterizer: " + std::to_string(K) + " tile intersections exceed the 2^32 key slots of one frame");
-  s.K = K;
   const uint64_t range = ctx_->info().max_storage_buffer_range;
   if (8 * K > range || 16 * uint64_t(N) > range)
     throw Error("vulkan rasterizer: " + std::to_string(K) + " keys of " + std::to_string(N) +
                 " Gaussians need buffers above the device's storage buffer range (" +
                 std::to_string(range) + " bytes)");
+  return K;
+}
 
-  // (3) keys, sort, tile ranges
-  s.keys.ensure(8 * K);
-  s.slots.ensure(4 * K);
-  s.slot_owner.ensure(4 * K);
-  s.tile_ranges.ensure(8 * s.tiles);
-  const EmitKeysPush emit_push{uint32_t(N), uint32_t(s.tiles_x)};
-  b.dispatch_items(emit_, {&s.tiles_touched, &s.pixel_box, &s.p_cam, &s.offsets, &s.keys, &s.slots, &s.slot_owner},
-                   emit_push, N);
-  sort_.record(b, s.keys, s.slots, uint32_t(K), uint32_t(s.tiles));
-  b.fill(s.tile_ranges, 0, 8 * s.tiles);
-  const TileRangesPush ranges_push{uint32_t(K)};
-  b.dispatch_items(ranges_, {&s.keys, &s.tile_ranges}, ranges_push, K);
-  b.submit_and_wait();
-  out.stats.sort_ms += ms_since(t0);
+// (3) the keys (depth bits, tile) of every intersection, their sort, each tile's range.
+void ForwardPass::record_keys(VulkanState& s) {
+  const size_t N = s.N, K = s.K;
+  s.keys.ensure_of<uint32_t>(2 * K);
+  s.slots.ensure_of<uint32_t>(K);
+  s.slot_owner.ensure_of<uint32_t>(K);
+  s.tile_ranges.ensure_of<uint32_t>(2 * s.tiles);
+  batch_.dispatch_items(emit_, {&s.tiles_touched, &s.pixel_box, &s.p_cam, &s.offsets, &s.keys, &s.slots, &s.slot_owner},
+                        EmitKeysPush{uint32_t(N), uint32_t(s.tiles_x)}, N);
+  sort_.record(batch_, s.keys, s.slots, uint32_t(K), uint32_t(s.tiles));
+  batch_.fill(s.tile_ranges, 0, 2 * s.tiles * sizeof(uint32_t));
+  batch_.dispatch_items(ranges_, {&s.keys, &s.tile_ranges}, TileRangesPush{uint32_t(K)}, K);
+}
 
-  // (4) blend
-  t0 = Clock::now();
+// (4) the blend, one workgroup per tile: one dispatch, or on a device that limits loops one per
+// window of keys of the longest tile list (submitted here).
+void ForwardPass::blend(VulkanState& s) {
+  const DeviceMap& map = *s.map;
+  const size_t pixels = size_t(s.width) * s.height, K = s.K;
   const int RD = s.semantics_rendered ? s.D : 0;
-  s.color.ensure(12 * pixels);
-  s.depth.ensure(4 * pixels);
-  s.silhouette.ensure(4 * pixels);
-  s.semantics.ensure(4 * pixels * size_t(RD));
-  s.final_T.ensure(4 * pixels);
-  s.last_index.ensure(4 * pixels);
-  s.tile_pairs.ensure(4 * s.tiles);
-  BlendForwardPush blend_push{uint32_t(s.width), uint32_t(s.height), uint32_t(s.tiles_x), uint32_t(RD),
-                              uint32_t(s.D), 0, 0, 1, 0};
+  s.color.ensure_of<float>(3 * pixels);
+  s.depth.ensure_of<float>(pixels);
+  s.silhouette.ensure_of<float>(pixels);
+  s.semantics.ensure_of<float>(pixels * size_t(RD));
+  s.final_T.ensure_of<float>(pixels);
+  s.last_index.ensure_of<int32_t>(pixels);
+  s.tile_pairs.ensure_of<uint32_t>(s.tiles);
+  BlendForwardPush push{uint32_t(s.width), uint32_t(s.height), uint32_t(s.tiles_x), uint32_t(RD),
+                        uint32_t(s.D), 0, 0, 1, 0};
   const uint32_t window = blend_window(RD);
   uint32_t longest = 0;  // longest tile list: needed only when windows are shorter than K
   if (window < K) {
     std::vector<uint32_t> ranges(2 * s.tiles);
-    s.tile_ranges.download(ranges.data(), 8 * s.tiles);
+    s.tile_ranges.download(ranges.data(), ranges.size() * sizeof(uint32_t));
     for (size_t t = 0; t < s.tiles; ++t) longest = std::max(longest, ranges[2 * t + 1] - ranges[2 * t]);
   }
   for (uint32_t w0 = 0;; w0 += window) {
-    blend_push.window_begin = w0;
-    blend_push.window_end = window >= K ? uint32_t(K) : w0 + window;
-    blend_push.first_window = w0 == 0;
-    blend_push.last_window = window >= K || uint64_t(w0) + window >= longest;
-    b.dispatch(blend_,
-               {&s.tile_ranges, &s.slots, &s.slot_owner, &s.mean2d, &s.conic, &s.opacity, &s.p_cam,
-                &map.colors, &map.semantics, &s.color, &s.depth, &s.silhouette, &s.semantics,
-                &s.final_T, &s.last_index, &s.tile_pairs, &s.pixel_box},
-               blend_push, uint32_t(s.tiles_x), uint32_t(s.tiles_y));
-    if (blend_push.last_window) break;
+    push.window_begin = w0;
+    push.window_end = window >= K ? uint32_t(K) : w0 + window;
+    push.first_window = w0 == 0;
+    push.last_window = window >= K || uint64_t(w0) + window >= longest;
+    batch_.dispatch(blend_,
+                    {&s.tile_ranges, &s.slots, &s.slot_owner, &s.mean2d, &s.conic, &s.opacity, &s.p_cam,
+                     &map.colors, &map.semantics, &s.color, &s.depth, &s.silhouette, &s.semantics,
+                     &s.final_T, &s.last_index, &s.tile_pairs, &s.pixel_box},
+                    push, uint32_t(s.tiles_x), uint32_t(s.tiles_y));
+    if (push.last_window) break;
   }
-  b.submit_and_wait();
+  batch_.submit_and_wait();
+}
 
-  const int W = s.width, H = s.height;
-  if (download_images) {
-    download_image(s.color, out.color, W, H, 3);
-    download_image(s.depth, out.depth, W, H, 1);
-    download_image(s.silhouette, out.silhouette, W, H, 1);
-    if (RD) download_image(s.semantics, out.semantics, W, H, RD);
-    else out.semantics = ImageF();
-    download_image(s.final_T, out.final_T, W, H, 1);
-    out.last_index = ImageI32(W, H, 1);
-    s.last_index.download(out.last_index.data.data(), 4 * pixels);
-  }
-  // The pair count is a statistic for callers of forward(); the device loops skip its read.
-  std::vector<uint32_t> tile_pairs(download_images ? s.tiles : 0);
-  if (download_images) s.tile_pairs.download(tile_pairs.data(), 4 * s.tiles);
-  out.stats.blend_ms = ms_since(t0);
-
-  out.stats.gaussians = N;
-  out.stats.visible = visible;
-  out.stats.intersections = K;
-  out.stats.pairs = std::accumulate(tile_pairs.begin(), tile_pairs.end(), size_t(0));
+// The images into `out`; returns the blended pairs (a statistic for callers of forward(): the
+// device loops skip this read).
+size_t ForwardPass::read_outputs(const VulkanState& s, RenderResult& out) {
+  const int W = s.width, H = s.height, RD = s.semantics_rendered ? s.D : 0;
+  download_image(s.color, out.color, W, H, 3);
+  download_image(s.depth, out.depth, W, H, 1);
+  download_image(s.silhouette, out.silhouette, W, H, 1);
+  if (RD) download_image(s.semantics, out.semantics, W, H, RD);
+  else out.semantics = ImageF();
+  download_image(s.final_T, out.final_T, W, H, 1);
+  out.last_index = ImageI32(W, H, 1);
+  s.last_index.download(out.last_index.data.data(), out.last_index.data.size() * sizeof(int32_t));
+  std::vector<uint32_t> tile_pairs(s.tiles);
+  s.tile_pairs.download(tile_pairs.data(), tile_pairs.size() * sizeof(uint32_t));
+  return std::accumulate(tile_pairs.begin(), tile_pairs.end(), size_t(0));
 }
 
 }  // namespace hierslam::vk

@@ -27,6 +27,13 @@ class ForwardPass {
   void run(VulkanState& state, bool render_semantics, RenderResult& out, bool download_images = true);
 
  private:
+  // The stages in run()'s order (each fills the buffers of VulkanState it writes).
+  void begin(VulkanState& s, bool render_semantics);
+  void record_project(VulkanState& s);
+  uint64_t count_keys(VulkanState& s, uint32_t* visible);
+  void record_keys(VulkanState& s);
+  void blend(VulkanState& s);
+  size_t read_outputs(const VulkanState& s, RenderResult& out);
   /// Keys of each tile list blended per dispatch (see blend_forward.comp, "Windows").
   uint32_t blend_window(int render_dims) const;
 
