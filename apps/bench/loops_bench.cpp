@@ -85,9 +85,9 @@ int run_loops_bench(int argc, char** argv) {
         if (v.host_loop) setenv("HIERSLAM_HOST_LOOPS", "1", 1);
         else unsetenv("HIERSLAM_HOST_LOOPS");
         std::string note;
-        SlamSystem slam(config, scene.intrinsics(), make_rasterizer(v.backend, &note), 0);
+        SlamSystem slam(config, scene.intrinsics(), make_rasterizer(v.backend, &note), 0,
+                        tree ? &*tree : nullptr);
         if (!note.empty() && r == 0) std::fprintf(stderr, "hierslam_bench: %s\n", note.c_str());
-        if (tree) slam.enable_semantics(*tree);
         slam.track(first);
         const uint64_t bytes_before = slam.rasterizer().transferred_bytes();
         const FrameReport mapped = slam.map_step();

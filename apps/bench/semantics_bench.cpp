@@ -62,9 +62,8 @@ int run_semantics_bench(int argc, char** argv) {
     std::map<std::string, ModeTimes> times;
     for (int r = 0; r < repeat; ++r) {
       for (const std::string& mode : modes) {
-        SlamSystem slam(config, scene.intrinsics(), make_cpu_rasterizer(), 0);
-        if (mode == "flat") slam.enable_semantics(flat);
-        if (mode == "hier") slam.enable_semantics(tree);
+        const ClassTree* semantic_tree = mode == "flat" ? &flat : mode == "hier" ? &tree : nullptr;
+        SlamSystem slam(config, scene.intrinsics(), make_cpu_rasterizer(), 0, semantic_tree);
         slam.track(first);
         const FrameReport mapped = slam.map_step();
         const FrameReport tracked = slam.track(second);

@@ -14,6 +14,7 @@
 #include <hierslam/camera.h>
 #include <hierslam/dataset.h>
 #include <hierslam/gaussian_map.h>
+#include <hierslam/mapping_settings.h>
 #include <hierslam/rasterizer.h>
 #include <hierslam/semantics.h>
 #include <hierslam/tracking.h>
@@ -34,18 +35,11 @@ struct MappingConfig {
   /// keyframes' pixels go to a spill file and are read back when a mapping window picks them
   /// (poses stay in memory). 0: no budget, every keyframe stays in memory. Fractions allowed.
   double keyframe_memory_mb = 512;
-  // Learning rates of the per-parameter Adam groups (re-created at every mapping step).
-  double lr_means = 1e-4;
-  double lr_colors = 2.5e-3;
-  double lr_opacity = 0.05;
-  double lr_log_radii = 1e-3;
-  double lr_semantics = 0.05;
-  // Loss: depth_weight * mean depth L1 + color_weight * ((1 - ssim_weight) L1 + ssim_weight (1 - SSIM))
-  //       + semantic_weight * L_sem (the semantic loss comes with the semantic modes).
-  double depth_weight = 1.0;
-  double color_weight = 0.5;
-  double ssim_weight = 0.2;
-  double semantic_weight = 0.2;
+  /// Step sizes of the Adam groups (config keys lr_means, lr_colors, lr_opacity, lr_log_radii,
+  /// lr_semantics).
+  MappingLearningRates learning_rates;
+  /// Weights of the loss (config keys depth_weight, color_weight, ssim_weight, semantic_weight).
+  MappingLossWeights loss;
   // Densification before each mapping step: a Gaussian per pixel with valid depth where the
   // silhouette is below densify_silhouette, or where the render lies behind the observation
   // by more than densify_depth_factor x the median depth error.
@@ -105,17 +99,16 @@ struct FrameReport {
 class SlamSystem {
  public:
   /// `num_frames` (0 = unknown, as in streaming) lets the second-to-last frame be a keyframe.
+  /// `semantic_tree` (null: no semantics) turns semantics on, the one way to: the map carries
+  /// tree.dims() channels, every mapping iteration adds mapping.semantic_weight x L_sem on the
+  /// views' label images, and F (the linear head) is trained with it. Pass
+  /// ClassTree::flat(classes) for the flat mode. The tree is copied.
   SlamSystem(const SlamConfig& config, const Intrinsics& intrinsics,
              std::unique_ptr<Rasterizer> rasterizer, size_t num_frames = 0,
-             int semantic_dims = 0);
+             const ClassTree* semantic_tree = nullptr);
   ~SlamSystem();
   SlamSystem(const SlamSystem&) = delete;
   SlamSystem& operator=(const SlamSystem&) = delete;
-
-  /// Turns on semantics before the first frame: the map carries tree.dims() channels, every
-  /// mapping iteration adds mapping.semantic_weight x L_sem on the views' label images, and F
-  /// (the linear head) is trained with it. Pass ClassTree::flat(classes) for the flat mode.
-  void enable_semantics(const ClassTree& tree);
   /// The semantic trainer (tree and F), or null without semantics.
   const SemanticTrainer* semantics() const;
 

@@ -25,9 +25,9 @@ struct PySlam {
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   double seconds = 0;
 
-  PySlam(const SlamConfig& config, const Intrinsics& k, size_t num_frames, int semantic_dims,
+  PySlam(const SlamConfig& config, const Intrinsics& k, size_t num_frames, const ClassTree* tree,
          const std::string& backend)
-      : system(std::make_unique<SlamSystem>(config, k, make_backend(backend), num_frames, semantic_dims)) {}
+      : system(std::make_unique<SlamSystem>(config, k, make_backend(backend), num_frames, tree)) {}
 
   FrameReport step(const Frame& frame) { return timed_frame(frame, true); }
   FrameReport track(const Frame& frame) { return timed_frame(frame, false); }
@@ -150,6 +150,15 @@ frame. Only a system that knows num_frames can tell which frame is the second-to
 with num_frames = 0 (streaming, length unknown) that last extra keyframe is not taken, and
 keyframing ends at the last frame with (t + 1) % keyframe_every == 0.)doc";
 
+/// A MappingConfig attribute held in one of its nested settings (`part`), named as its key.
+template <class Part>
+void def_mapping_number(py::class_<MappingConfig>& c, const char* name, Part MappingConfig::*part,
+                        double Part::*field, const char* doc) {
+  c.def_property(
+      name, [part, field](const MappingConfig& m) { return (m.*part).*field; },
+      [part, field](MappingConfig& m, double v) { (m.*part).*field = v; }, doc);
+}
+
 }  // namespace
 
 void init_slam(py::module_& m) {
@@ -173,7 +182,8 @@ void init_slam(py::module_& m) {
       .def_readwrite("min_visible_fraction", &TrackingConfig::min_visible_fraction, "Failure: fewer masked pixels than this fraction.")
       .def_readwrite("loss_jump", &TrackingConfig::loss_jump, "Failure: loss per pixel above this times the previous frame's.");
 
-  py::class_<MappingConfig>(m, "MappingConfig", "Mapping settings (configs/*.json \"mapping\").")
+  py::class_<MappingConfig> mapping(m, "MappingConfig", "Mapping settings (configs/*.json \"mapping\").");
+  mapping
       .def(py::init<>())
       .def_readwrite("iterations", &MappingConfig::iterations, "Iterations per mapping step.")
       .def_readwrite("first_frame_iterations", &MappingConfig::first_frame_iterations, "Iterations of the first mapping step.")
@@ -184,20 +194,31 @@ void init_slam(py::module_& m) {
       .def_readwrite("window", &MappingConfig::window, "Keyframes optimised together.")
       .def_readwrite("overlap_pixels", &MappingConfig::overlap_pixels, "Pixels sampled for the overlap test.")
       .def_readwrite("overlap_border", &MappingConfig::overlap_border, "Border kept clear in the overlap test, px.")
-      .def_readwrite("lr_means", &MappingConfig::lr_means, "Adam learning rate of the means.")
-      .def_readwrite("lr_colors", &MappingConfig::lr_colors, "Adam learning rate of the colours.")
-      .def_readwrite("lr_opacity", &MappingConfig::lr_opacity, "Adam learning rate of the opacity logits.")
-      .def_readwrite("lr_log_radii", &MappingConfig::lr_log_radii, "Adam learning rate of the log radii.")
-      .def_readwrite("lr_semantics", &MappingConfig::lr_semantics, "Adam learning rate of the semantic embeddings.")
-      .def_readwrite("depth_weight", &MappingConfig::depth_weight, "Loss weight of the mean depth L1.")
-      .def_readwrite("color_weight", &MappingConfig::color_weight, "Loss weight of the colour term.")
-      .def_readwrite("ssim_weight", &MappingConfig::ssim_weight, "Share of (1 - SSIM) in the colour term.")
-      .def_readwrite("semantic_weight", &MappingConfig::semantic_weight, "Loss weight of the semantic term.")
       .def_readwrite("densify_silhouette", &MappingConfig::densify_silhouette, "Densify where the silhouette is below this.")
       .def_readwrite("densify_depth_factor", &MappingConfig::densify_depth_factor, "Densify where the render lies behind by more than this x the median depth error.")
       .def_readwrite("prune_opacity", &MappingConfig::prune_opacity, "Prune opacity below this.")
       .def_readwrite("prune_radius_factor", &MappingConfig::prune_radius_factor, "Prune radius above this x the scene radius.")
       .def_readwrite("prune_iterations", &MappingConfig::prune_iterations, "Mapping iterations at which to prune.");
+  // The loss weights and learning rates are nested structs in C++ (MappingConfig::loss,
+  // ::learning_rates); Python names them as the config file's keys.
+  def_mapping_number(mapping, "lr_means", &MappingConfig::learning_rates, &MappingLearningRates::means,
+                     "Adam learning rate of the means.");
+  def_mapping_number(mapping, "lr_colors", &MappingConfig::learning_rates, &MappingLearningRates::colors,
+                     "Adam learning rate of the colours.");
+  def_mapping_number(mapping, "lr_opacity", &MappingConfig::learning_rates, &MappingLearningRates::opacity,
+                     "Adam learning rate of the opacity logits.");
+  def_mapping_number(mapping, "lr_log_radii", &MappingConfig::learning_rates, &MappingLearningRates::log_radii,
+                     "Adam learning rate of the log radii.");
+  def_mapping_number(mapping, "lr_semantics", &MappingConfig::learning_rates, &MappingLearningRates::semantics,
+                     "Adam learning rate of the semantic embeddings.");
+  def_mapping_number(mapping, "depth_weight", &MappingConfig::loss, &MappingLossWeights::depth,
+                     "Loss weight of the mean depth L1.");
+  def_mapping_number(mapping, "color_weight", &MappingConfig::loss, &MappingLossWeights::color,
+                     "Loss weight of the colour term.");
+  def_mapping_number(mapping, "ssim_weight", &MappingConfig::loss, &MappingLossWeights::ssim,
+                     "Share of (1 - SSIM) in the colour term.");
+  def_mapping_number(mapping, "semantic_weight", &MappingConfig::loss, &MappingLossWeights::semantic,
+                     "Loss weight of the semantic term.");
 
   py::class_<SlamConfig>(m, "SlamConfig",
       "A SLAM config: tracking, mapping and run settings (load_config reads one; SlamConfig() "
@@ -257,9 +278,7 @@ void init_slam(py::module_& m) {
 
   py::class_<PySlam>(m, "Slam", kSlamDoc)
       .def(py::init([](const SlamConfig& c, const Intrinsics& k, size_t n, const ClassTree* tree, const std::string& b) {
-             auto s = std::make_unique<PySlam>(c, k, n, tree ? tree->dims() : 0, b);
-             if (tree && tree->dims() > 0) s->system->enable_semantics(*tree);
-             return s;
+             return std::make_unique<PySlam>(c, k, n, tree && tree->dims() > 0 ? tree : nullptr, b);
            }),
            py::arg("config"), py::arg("intrinsics"), py::arg("num_frames") = 0, py::kw_only(),
            py::arg("tree") = py::none(), py::arg("backend") = "cpu",

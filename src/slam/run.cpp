@@ -116,24 +116,27 @@ void warn_unknown_labels(const Frame& frame, const ClassTree& tree, std::set<int
 
 using Say = std::function<void(const std::string&)>;
 
-// The semantic mode of `options` switched on in `slam`; returns the tree of --tree, whose
-// levels are where both modes are scored per level (flat mode maps its predicted classes up
-// the tree; hier mode decodes each level's nodes), or nothing without semantics.
-std::optional<ClassTree> enable_semantics(SlamSystem& slam, const Dataset& dataset, const RunOptions& options,
-                                          const Say& say) {
-  if (options.semantic_mode == "none") return std::nullopt;
+// The trees of the semantic mode of `options`, or none without semantics.
+struct SemanticTrees {
+  std::optional<ClassTree> trained;  ///< what SlamSystem trains: the tree, or its flat form
+  /// The tree of --tree, whose levels are where both modes are scored per level (flat mode
+  /// maps its predicted classes up the tree; hier mode decodes each level's nodes).
+  std::optional<ClassTree> levels;
+};
+
+SemanticTrees semantic_trees(const Dataset& dataset, const RunOptions& options) {
+  if (options.semantic_mode == "none") return {};
   if (options.semantic_mode != "flat" && options.semantic_mode != "hier")
     throw Error("semantic mode '" + options.semantic_mode + "' (choose none, flat or hier)");
   if (!dataset.has_labels())
     throw Error(dataset.path() + ": semantic mode " + options.semantic_mode +
                 " needs label images, and this sequence has none");
-  const ClassTree tree = ClassTree::load(options.tree_path);
-  slam.enable_semantics(options.semantic_mode == "flat" ? ClassTree::flat(tree.class_list(), tree.name() + "-flat")
-                                                        : tree);
-  say("semantics: " + options.semantic_mode + ", " + std::to_string(slam.semantics()->tree().dims()) +
-      " channels, " + std::to_string(slam.semantics()->tree().classes().size()) + " classes, tree " +
-      options.tree_path);
-  return tree;
+  SemanticTrees trees;
+  trees.levels = ClassTree::load(options.tree_path);
+  trees.trained = options.semantic_mode == "flat"
+                      ? ClassTree::flat(trees.levels->class_list(), trees.levels->name() + "-flat")
+                      : *trees.levels;
+  return trees;
 }
 
 // The checkpoint loaded into `slam`, and the timings saved beside it.
@@ -374,6 +377,63 @@ void write_trajectory_plot(const Trajectories& t, const RunMetrics& metrics, con
   save_trajectory_plot((out / "trajectory.png").string(), est_xyz, gt_xyz, title);
 }
 
+// Where process_frames stopped early, and what to say about it.
+struct FramesStop {
+  bool stopped = false;
+  size_t frames_done = 0;
+  std::string message;
+};
+
+// The frame loop: every frame from the first not yet processed (0, or the checkpoint's next),
+// with a checkpoint every config.checkpoint_every frames. A stop request or an interrupt
+// writes a checkpoint of the completed frames and returns where it stopped.
+FramesStop process_frames(SlamSystem& slam, const Dataset& dataset, const RunOptions& options,
+                          const std::optional<ClassTree>& level_tree, Totals& totals,
+                          const std::function<void()>& write_checkpoint, const Say& say) {
+  const size_t N = dataset.size();
+  const int checkpoint_every = slam.config().checkpoint_every;
+  const std::string resume = ", resume with --resume " + options.out_dir;
+  std::set<int> unknown_labels;  // label ids not in the tree, said once each
+  for (size_t i = slam.frames_processed(); i < N; ++i) {
+    if (options.should_stop && options.should_stop()) {
+      write_checkpoint();
+      return {true, i, "stopped at frame " + std::to_string(i) + ": checkpoint written" + resume};
+    }
+    const auto t0 = Clock::now();
+    const Frame frame = dataset.load(i);
+    if (level_tree) warn_unknown_labels(frame, *level_tree, unknown_labels, say);
+    FrameReport report;
+    try {
+      report = slam.process(frame);
+    } catch (const Interrupted&) {
+      // process() undid the unfinished frame: the checkpoint holds frames 0 .. i - 1.
+      write_checkpoint();
+      return {true, i, "interrupted in frame " + std::to_string(i) + ": checkpoint of the " + std::to_string(i) +
+                           " completed frames written" + resume};
+    }
+    totals.wall_seconds += seconds_since(t0);
+    add_frame(totals, report, say);
+    if (options.on_frame) options.on_frame(report, i + 1, N);
+    if (checkpoint_every > 0 && (i + 1) % size_t(checkpoint_every) == 0 && i + 1 < N) write_checkpoint();
+  }
+  return {};
+}
+
+// metrics.json: the metrics and what the run was (mode, tree, backend, optimizer).
+nlohmann::json metrics_json(const RunMetrics& metrics, const SlamSystem& slam, const SlamConfig& config,
+                            const RunOptions& options) {
+  nlohmann::json j;
+  for (const auto& [k, v] : metrics.values) j[k] = v;
+  j["semantic_mode"] = options.semantic_mode;
+  if (slam.semantics()) {
+    j["miou_levels_pct"] = metrics.miou_levels_pct;
+    j["tree"] = options.tree_path;
+  }
+  j["backend"] = options.backend;
+  j["tracking_optimizer"] = config.tracking.optimizer;
+  return j;
+}
+
 }  // namespace
 
 RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunOptions& options) {
@@ -390,11 +450,16 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
   std::string backend_note;
   std::unique_ptr<Rasterizer> rasterizer = make_rasterizer(options.backend, &backend_note);
   if (!backend_note.empty()) say(backend_note);
-  SlamSystem slam(config, dataset.intrinsics(), std::move(rasterizer), N);
+  const SemanticTrees trees = semantic_trees(dataset, options);
+  const std::optional<ClassTree>& level_tree = trees.levels;
+  SlamSystem slam(config, dataset.intrinsics(), std::move(rasterizer), N,
+                  trees.trained ? &*trees.trained : nullptr);
+  if (trees.trained)
+    say("semantics: " + options.semantic_mode + ", " + std::to_string(trees.trained->dims()) + " channels, " +
+        std::to_string(trees.trained->classes().size()) + " classes, tree " + options.tree_path);
   // Keyframes beyond mapping.keyframe_memory_mb: scratch in the run folder, removed at the end
   // (the checkpoints hold every keyframe).
   slam.set_keyframe_spill_file((out / "keyframes.bin").string());
-  const std::optional<ClassTree> level_tree = enable_semantics(slam, dataset, options, say);
   Totals totals = options.resume ? resume_from(slam, checkpoint, totals_file, say) : Totals{};
   // Folders only once the inputs passed their checks: a refused run leaves nothing behind.
   fs::create_directories(out / "checkpoints");
@@ -414,32 +479,8 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
     return metrics;
   };
 
-  // ---- the frames ----
-  std::set<int> unknown_labels;  // label ids not in the tree, said once each
-  for (size_t i = slam.frames_processed(); i < N; ++i) {
-    if (options.should_stop && options.should_stop()) {
-      write_checkpoint();
-      return stop(i, "stopped at frame " + std::to_string(i) + ": checkpoint written, resume with --resume " +
-                         out.string());
-    }
-    const auto t0 = Clock::now();
-    const Frame frame = dataset.load(i);
-    if (level_tree) warn_unknown_labels(frame, *level_tree, unknown_labels, say);
-    FrameReport report;
-    try {
-      report = slam.process(frame);
-    } catch (const Interrupted&) {
-      // process() undid the unfinished frame: the checkpoint holds frames 0 .. i - 1.
-      write_checkpoint();
-      return stop(i, "interrupted in frame " + std::to_string(i) + ": checkpoint of the " + std::to_string(i) +
-                         " completed frames written, resume with --resume " + out.string());
-    }
-    totals.wall_seconds += seconds_since(t0);
-    add_frame(totals, report, say);
-    if (options.on_frame) options.on_frame(report, i + 1, N);
-    if (config.checkpoint_every > 0 && (i + 1) % size_t(config.checkpoint_every) == 0 && i + 1 < N)
-      write_checkpoint();
-  }
+  const FramesStop frames_stop = process_frames(slam, dataset, options, level_tree, totals, write_checkpoint, say);
+  if (frames_stop.stopped) return stop(frames_stop.frames_done, frames_stop.message);
   metrics.frames_done = N;
   write_checkpoint();
 
@@ -459,16 +500,7 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
   if (const SemanticTrainer* sem = slam.semantics()) write_semantic_head(*sem, out);
   write_trajectory_plot(traj, metrics, out);
 
-  nlohmann::json j;
-  for (const auto& [k, v] : metrics.values) j[k] = v;
-  j["semantic_mode"] = options.semantic_mode;
-  if (slam.semantics()) {
-    j["miou_levels_pct"] = metrics.miou_levels_pct;
-    j["tree"] = options.tree_path;
-  }
-  j["backend"] = options.backend;
-  j["tracking_optimizer"] = config.tracking.optimizer;
-  metrics.json = j.dump(2);
+  metrics.json = metrics_json(metrics, slam, config, options).dump(2);
   write_text(out / "metrics.json", metrics.json + "\n");
   return metrics;
 }

@@ -23,7 +23,7 @@ using slam::Random;
 
 SlamSystem::SlamSystem(const SlamConfig& config, const Intrinsics& intrinsics,
                        std::unique_ptr<Rasterizer> rasterizer, size_t num_frames,
-                       int semantic_dims)
+                       const ClassTree* semantic_tree)
     : impl_(std::make_unique<Impl>()) {
   if (!rasterizer) throw Error("SlamSystem: no rasterizer");
   if (!intrinsics.valid()) throw Error("SlamSystem: invalid intrinsics");
@@ -32,22 +32,18 @@ SlamSystem::SlamSystem(const SlamConfig& config, const Intrinsics& intrinsics,
   impl_->rasterizer = std::move(rasterizer);
   impl_->optimizer = make_pose_optimizer(config.tracking.optimizer);
   impl_->num_frames = num_frames;
-  impl_->map = GaussianMap(semantic_dims);
   impl_->keyframes.set_budget_bytes(slam::keyframe_budget_bytes(config.mapping));
+  if (semantic_tree) {
+    if (semantic_tree->dims() <= 0) throw Error("SlamSystem: the semantic tree has no semantic channels");
+    SemanticTrainer::Settings settings;
+    settings.mapping_iterations = std::max(1, config.mapping.iterations);
+    settings.seed = uint32_t(config.seed);
+    impl_->semantics = std::make_unique<SemanticTrainer>(*semantic_tree, settings);
+    impl_->map = GaussianMap(semantic_tree->dims());
+  }
 }
 
 SlamSystem::~SlamSystem() = default;
-
-void SlamSystem::enable_semantics(const ClassTree& tree) {
-  Impl& s = *impl_;
-  if (!s.trajectory.empty()) throw Error("SlamSystem::enable_semantics: call it before the first frame");
-  if (tree.dims() <= 0) throw Error("SlamSystem::enable_semantics: the tree has no semantic channels");
-  SemanticTrainer::Settings settings;
-  settings.mapping_iterations = std::max(1, s.config.mapping.iterations);
-  settings.seed = uint32_t(s.config.seed);
-  s.semantics = std::make_unique<SemanticTrainer>(tree, settings);
-  s.map = GaussianMap(tree.dims());
-}
 
 const SemanticTrainer* SlamSystem::semantics() const { return impl_->semantics.get(); }
 

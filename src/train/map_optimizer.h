@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <hierslam/gaussian_map.h>
+#include <hierslam/mapping_settings.h>
 #include <hierslam/rasterizer.h>
 
 #include "train/semantic_term.h"
@@ -17,22 +18,18 @@ namespace hierslam::train {
 ///   depth * mean over valid-depth pixels |D - D_obs|
 ///   + color * ((1 - ssim) * mean |C - C_obs| + ssim * (1 - mean SSIM(C, C_obs)))
 /// (valid depth: D_obs > 0 and finite; SSIM as losses.h's mean_ssim).
-struct MapLossWeights {
-  double depth = 1.0, color = 0.5, ssim = 0.2;
-};
-
-/// Adam over the five parameter groups, each with its own step size (optim::Adam's update).
-struct MapAdamSettings {
-  double lr_means = 1e-4, lr_log_radii = 1e-3, lr_colors = 2.5e-3, lr_opacity = 0.05,
-         lr_semantics = 0.05;
+/// The moments of the Adam groups (optim::Adam's update); the step sizes are each group's.
+struct MapAdamMoments {
   double beta1 = 0.9, beta2 = 0.999, eps = 1e-15;
 };
 
 /// Everything a map optimizer is made with.
 struct MapOptimizerSetup {
   RasterSettings raster;  ///< render_semantics: whether the semantic channels are rendered and stepped
-  MapLossWeights loss;
-  MapAdamSettings adam;
+  /// The loss; its `semantic` weight is the semantic term's to apply (HierarchicalSemanticTerm).
+  MappingLossWeights loss;
+  MappingLearningRates learning_rates;
+  MapAdamMoments moments;
   /// The semantic term (null: none); it must outlive the optimizer.
   SemanticTerm* semantic = nullptr;
 };

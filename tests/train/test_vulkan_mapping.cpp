@@ -23,8 +23,6 @@
 #include "train/semantic_term.h"
 
 using namespace hierslam;
-using train::MapAdamSettings;
-using train::MapLossWeights;
 using train::MapOptimizer;
 using train::MapOptimizerSetup;
 
@@ -141,7 +139,7 @@ void expect_close_params(const float* dev, const float* cpu, size_t n, double lr
                         << cpu[worst_at] << " (" << worst << " x lr x steps)";
 }
 
-void compare(const Outcome& dev, const Outcome& cpu, const MapAdamSettings& a, int steps) {
+void compare(const Outcome& dev, const Outcome& cpu, const MappingLearningRates& a, int steps) {
   ASSERT_EQ(dev.pruned, cpu.pruned);
   ASSERT_EQ(dev.removed, cpu.removed);
   ASSERT_EQ(dev.map.size(), cpu.map.size());
@@ -149,11 +147,11 @@ void compare(const Outcome& dev, const Outcome& cpu, const MapAdamSettings& a, i
   for (size_t i = 0; i < cpu.losses.size(); ++i)
     EXPECT_NEAR(dev.losses[i], cpu.losses[i], 1e-4 * std::abs(cpu.losses[i])) << "iteration " << i;
   const size_t N = cpu.map.size(), D = size_t(cpu.map.semantic_dims());
-  expect_close_params(dev.map.means(), cpu.map.means(), 3 * N, a.lr_means, steps, "means");
-  expect_close_params(dev.map.log_radii(), cpu.map.log_radii(), N, a.lr_log_radii, steps, "log_radii");
-  expect_close_params(dev.map.colors(), cpu.map.colors(), 3 * N, a.lr_colors, steps, "colors");
-  expect_close_params(dev.map.opacity_logits(), cpu.map.opacity_logits(), N, a.lr_opacity, steps, "opacity_logits");
-  if (D) expect_close_params(dev.map.semantics(), cpu.map.semantics(), D * N, a.lr_semantics, steps, "semantics");
+  expect_close_params(dev.map.means(), cpu.map.means(), 3 * N, a.means, steps, "means");
+  expect_close_params(dev.map.log_radii(), cpu.map.log_radii(), N, a.log_radii, steps, "log_radii");
+  expect_close_params(dev.map.colors(), cpu.map.colors(), 3 * N, a.colors, steps, "colors");
+  expect_close_params(dev.map.opacity_logits(), cpu.map.opacity_logits(), N, a.opacity, steps, "opacity_logits");
+  if (D) expect_close_params(dev.map.semantics(), cpu.map.semantics(), D * N, a.semantics, steps, "semantics");
 }
 
 class VulkanMapping : public ::testing::Test {
@@ -205,7 +203,7 @@ TEST_F(VulkanMapping, DeviceOptimizerMatchesTheHostLoop) {
   const int iterations = 10;
   const Pair p = run_both(*raster_, map_to_optimise(scene, 0), views, iterations, RasterSettings{}, false);
   ASSERT_GT(p.cpu.pruned[0], 3u) << "the test map has Gaussians to prune";
-  compare(p.dev, p.cpu, MapAdamSettings{}, iterations);
+  compare(p.dev, p.cpu, MappingLearningRates{}, iterations);
 
   // The device copy was downloaded into the map: the Vulkan backend renders it as the CPU does.
   auto cpu_raster = make_cpu_rasterizer();
@@ -251,7 +249,7 @@ TEST_F(VulkanMapping, SemanticChannelsAndTheirLossMatchTheHostLoop) {
   RasterSettings settings;
   settings.render_semantics = true;
   const Pair p = run_both(*raster_, map_to_optimise(scene, 5), views, iterations, settings, true);
-  compare(p.dev, p.cpu, MapAdamSettings{}, iterations);
+  compare(p.dev, p.cpu, MappingLearningRates{}, iterations);
 }
 
 TEST_F(VulkanMapping, SemanticGroupStepsWithoutASemanticLoss) {
@@ -262,7 +260,7 @@ TEST_F(VulkanMapping, SemanticGroupStepsWithoutASemanticLoss) {
   RasterSettings settings;
   settings.render_semantics = true;
   const Pair p = run_both(*raster_, map_to_optimise(scene, 3), views, 4, settings, false);
-  compare(p.dev, p.cpu, MapAdamSettings{}, 4);
+  compare(p.dev, p.cpu, MappingLearningRates{}, 4);
 }
 
 TEST_F(VulkanMapping, BadViewsAreClearErrors) {
@@ -427,11 +425,11 @@ TEST_F(VulkanMapping, SemanticLossOnTheDeviceMatchesTheHostTrainer) {
   ASSERT_EQ(dev_map.size(), cpu_map.size());
   EXPECT_NEAR(ds.semantic_loss, cs.semantic_loss, 1e-4 * std::abs(cs.semantic_loss));
   EXPECT_NEAR(ds.final_loss, cs.final_loss, 1e-4 * std::abs(cs.final_loss));
-  const MapAdamSettings a;
+  const MappingLearningRates a;
   const size_t N = cpu_map.size(), D = size_t(tree.dims());
-  expect_close_params(dev_map.means(), cpu_map.means(), 3 * N, a.lr_means, mc.iterations, "means");
-  expect_close_params(dev_map.colors(), cpu_map.colors(), 3 * N, a.lr_colors, mc.iterations, "colors");
-  expect_close_params(dev_map.semantics(), cpu_map.semantics(), D * N, a.lr_semantics, mc.iterations, "semantics");
+  expect_close_params(dev_map.means(), cpu_map.means(), 3 * N, a.means, mc.iterations, "means");
+  expect_close_params(dev_map.colors(), cpu_map.colors(), 3 * N, a.colors, mc.iterations, "colors");
+  expect_close_params(dev_map.semantics(), cpu_map.semantics(), D * N, a.semantics, mc.iterations, "semantics");
   // F: Adam with lr 5e-4 over the iterations with the cross term on.
   const auto& fc = cpu_trainer.head().parameters();
   const auto& fd = dev_trainer.head().parameters();

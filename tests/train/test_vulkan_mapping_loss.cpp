@@ -59,7 +59,7 @@ View random_view(int w, int h, unsigned seed, bool all_invalid = false) {
 }
 
 // The CPU mapping loss of the host map optimizer: depth L1 and mapping_color_loss, weighted.
-double cpu_loss(const View& v, const vk::MappingLossWeights& w, ImageF& grad_color, ImageF& grad_depth) {
+double cpu_loss(const View& v, const MappingLossWeights& w, ImageF& grad_color, ImageF& grad_depth) {
   const double depth_loss = depth_l1_loss(v.depth, v.observed_depth, Reduction::kMean, {}, &grad_depth);
   const double color_loss = mapping_color_loss(v.color, v.observed_color, {}, &grad_color, w.ssim);
   for (float& g : grad_depth.data) g *= float(w.depth);
@@ -89,7 +89,7 @@ struct Device {
     if (n) b.download(out.data(), n * sizeof(float));
     return out;
   }
-  void record(vk::Batch& batch, const View& v, const vk::MappingLossWeights& w, uint32_t slot) {
+  void record(vk::Batch& batch, const View& v, const MappingLossWeights& w, uint32_t slot) {
     loss.record(batch, color, depth, observed_color, observed_depth, v.color.width, v.color.height, v.valid, w,
                 grad_color, grad_depth, values, slot);
   }
@@ -104,7 +104,7 @@ double expect_close(const std::vector<float>& dev, const std::vector<float>& cpu
 }
 
 // Runs one view through both (the device writing slot 1 of 4) and compares; prints the errors.
-void compare(Device& d, const View& v, const vk::MappingLossWeights& w, const std::string& what) {
+void compare(Device& d, const View& v, const MappingLossWeights& w, const std::string& what) {
   SCOPED_TRACE(what);
   ImageF gc, gd;
   const double cpu = cpu_loss(v, w, gc, gd);
@@ -147,7 +147,7 @@ TEST(VulkanMappingLoss, MatchesTheCpuLossAtAnySize) {
   unsigned seed = 1;
   for (const auto& sz : sizes)
     for (float s : {0.2f, 0.f}) {
-      vk::MappingLossWeights w;
+      MappingLossWeights w;
       w.ssim = s;
       compare(d, random_view(sz[0], sz[1], seed++), w, name(sz[0], sz[1], s));
     }
@@ -191,7 +191,7 @@ TEST(VulkanMappingLoss, TwoSlotsInOneBatchKeepEachOthersValues) {
   vk::MappingLoss shared_loss(ctx);  // one object for both calls: its scratch is reused in order
   const View va = random_view(64, 48, 21), vb = random_view(37, 29, 22);
   ImageF gca, gda, gcb, gdb;
-  const vk::MappingLossWeights w;
+  const MappingLossWeights w;
   const double la = cpu_loss(va, w, gca, gda), lb = cpu_loss(vb, w, gcb, gdb);
   a.upload(va);
   b.upload(vb);

@@ -37,10 +37,10 @@ struct MappingStats {
 
 /// Runs config.iterations of Adam (re-created here, per-parameter learning rates) on the map,
 /// each iteration on one view of `window` drawn at random, with the loss
-///   depth_weight * mean depth L1 (valid depth) + color_weight * ((1 - s) L1 + s (1 - SSIM)),
+///   loss.depth * mean depth L1 (valid depth) + loss.color * ((1 - s) L1 + s (1 - SSIM)),
 /// pruning at the iterations listed in config.prune_iterations.
 /// With `semantics`, each iteration also renders the semantic channels and adds
-/// config.semantic_weight x L_sem on the view's labels (and trains F).
+/// config.loss.semantic x L_sem on the view's labels (and trains F).
 /// Only the Gaussians some view may see are optimised (window_visibility.h: the others would
 /// not change); `whole_map` optimises all of them instead, the same result at more cost (the
 /// reference of the tests).

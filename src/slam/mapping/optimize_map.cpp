@@ -26,14 +26,8 @@ PruneThresholds prune_thresholds(const MappingConfig& config, double scene_radiu
 train::MapOptimizerSetup map_optimizer_setup(const MappingConfig& config, bool render_semantics) {
   train::MapOptimizerSetup setup;
   setup.raster.render_semantics = render_semantics;
-  setup.loss.depth = config.depth_weight;
-  setup.loss.color = config.color_weight;
-  setup.loss.ssim = config.ssim_weight;
-  setup.adam.lr_means = config.lr_means;
-  setup.adam.lr_log_radii = config.lr_log_radii;
-  setup.adam.lr_colors = config.lr_colors;
-  setup.adam.lr_opacity = config.lr_opacity;
-  setup.adam.lr_semantics = config.lr_semantics;
+  setup.loss = config.loss;
+  setup.learning_rates = config.learning_rates;
   return setup;
 }
 
@@ -55,7 +49,7 @@ MappingStats optimize_views(GaussianMap& map, const std::vector<WindowView>& win
   for (const WindowView& view : window) labels.push_back(&view.labels);
   std::unique_ptr<train::HierarchicalSemanticTerm> term;
   if (render_semantics) {
-    term = std::make_unique<train::HierarchicalSemanticTerm>(*semantics, labels, config.semantic_weight);
+    term = std::make_unique<train::HierarchicalSemanticTerm>(*semantics, labels, config.loss.semantic);
     setup.semantic = term.get();
   }
   std::unique_ptr<train::MapOptimizer> optimizer = train::make_map_optimizer(map, rasterizer, setup);

@@ -19,7 +19,7 @@ namespace {
 struct GroupAdams {
   optim::Adam means, log_radii, colors, opacity, semantics;
 
-  GroupAdams(const GaussianMap& map, const MapAdamSettings& a)
+  GroupAdams(const GaussianMap& map, const MapAdamMoments& a)
       : means(settings_of(a)), log_radii(settings_of(a)), colors(settings_of(a)),
         opacity(settings_of(a)), semantics(settings_of(a)) {
     const size_t n = map.size();
@@ -29,7 +29,7 @@ struct GroupAdams {
     opacity.reset(n);
     semantics.reset(size_t(map.semantic_dims()) * n);
   }
-  static optim::AdamSettings settings_of(const MapAdamSettings& a) {
+  static optim::AdamSettings settings_of(const MapAdamMoments& a) {
     optim::AdamSettings s;
     s.beta1 = a.beta1;
     s.beta2 = a.beta2;
@@ -37,15 +37,15 @@ struct GroupAdams {
     return s;
   }
 
-  void step(GaussianMap& map, const MapGradients& g, const MapAdamSettings& a) {
+  void step(GaussianMap& map, const MapGradients& g, const MappingLearningRates& lr) {
     const size_t n = map.size();
-    means.step(map.means(), g.means.data(), 3 * n, a.lr_means);
-    log_radii.step(map.log_radii(), g.log_radii.data(), n, a.lr_log_radii);
-    colors.step(map.colors(), g.colors.data(), 3 * n, a.lr_colors);
-    opacity.step(map.opacity_logits(), g.opacity_logits.data(), n, a.lr_opacity);
+    means.step(map.means(), g.means.data(), 3 * n, lr.means);
+    log_radii.step(map.log_radii(), g.log_radii.data(), n, lr.log_radii);
+    colors.step(map.colors(), g.colors.data(), 3 * n, lr.colors);
+    opacity.step(map.opacity_logits(), g.opacity_logits.data(), n, lr.opacity);
     if (map.semantic_dims() && !g.semantics.empty())
       semantics.step(map.semantics(), g.semantics.data(), size_t(map.semantic_dims()) * n,
-                     a.lr_semantics);
+                     lr.semantics);
   }
 
   void remove_if(const std::vector<unsigned char>& flags, int D) {
@@ -60,7 +60,7 @@ struct GroupAdams {
 class HostMapOptimizer final : public MapOptimizer {
  public:
   HostMapOptimizer(GaussianMap& map, Rasterizer& rasterizer, const MapOptimizerSetup& setup)
-      : map_(map), rasterizer_(rasterizer), setup_(setup), groups_(map, setup.adam) {}
+      : map_(map), rasterizer_(rasterizer), setup_(setup), groups_(map, setup.moments) {}
 
   int add_view(const ImageF& color, const ImageF& depth, const Camera& camera) override {
     views_.push_back({&color, &depth, camera});
@@ -71,7 +71,7 @@ class HostMapOptimizer final : public MapOptimizer {
     if (view < 0 || size_t(view) >= views_.size())
       throw Error("map optimizer: view " + std::to_string(view) + " of " + std::to_string(views_.size()));
     const View& v = views_[size_t(view)];
-    const MapLossWeights& w = setup_.loss;
+    const MappingLossWeights& w = setup_.loss;
     const RenderResult r = rasterizer_.forward(map_, v.camera, setup_.raster);
     RenderGradInput grad;
     const double depth_loss = depth_l1_loss(r.depth, *v.depth, Reduction::kMean, {}, &grad.depth);
@@ -85,7 +85,7 @@ class HostMapOptimizer final : public MapOptimizer {
       loss.total += loss.semantic;
     }
     const MapGradients g = rasterizer_.backward(map_, v.camera, setup_.raster, r, grad);
-    groups_.step(map_, g, setup_.adam);
+    groups_.step(map_, g, setup_.learning_rates);
     ++iteration_;
     return loss;
   }

@@ -42,17 +42,14 @@ class DeviceMapOptimizer final : public train::MapOptimizer {
         loss_(parts.ctx), compaction_(parts.ctx), batch_(parts.ctx), grad_color_(parts.ctx, "mapping dL/dcolor"),
         grad_depth_(parts.ctx, "mapping dL/ddepth"), grad_semantics_(parts.ctx, "mapping dL/dsemantics"),
         loss_values_(parts.ctx, "mapping loss"), head_(parts.ctx, "semantic head F"), head_grad_(parts.ctx, "dL/dF") {
-    weights_.depth = float(setup.loss.depth);
-    weights_.color = float(setup.loss.color);
-    weights_.ssim = float(setup.loss.ssim);
     map_->sync(map);
     // From here on the device copy runs ahead of every host copy: a sync() before finish()
     // (which the interface forbids) must then upload everything rather than trust the shadows.
     for (int k = 0; k < 5; ++k) map_->invalidate(k);
     DeviceAdamSettings as;
-    as.beta1 = setup.adam.beta1;
-    as.beta2 = setup.adam.beta2;
-    as.eps = setup.adam.eps;
+    as.beta1 = setup.moments.beta1;
+    as.beta2 = setup.moments.beta2;
+    as.eps = setup.moments.eps;
     const size_t N = map.size(), D = size_t(map.semantic_dims());
     const size_t sizes[5] = {3 * N, N, 3 * N, N, D * N};
     for (int k = 0; k < 5; ++k) {
@@ -178,7 +175,7 @@ class DeviceMapOptimizer final : public train::MapOptimizer {
 
     // One batch: the losses and their gradients, the backward stages, the Adam updates.
     Batch& b = batch_;
-    loss_.record(b, s.color, s.depth, v.color, v.depth, W, H, v.valid_depth, weights_, grad_color_,
+    loss_.record(b, s.color, s.depth, v.color, v.depth, W, H, v.valid_depth, setup_.loss, grad_color_,
                  grad_depth_, loss_values_, 0);
     if (device_semantic) {
       head_.ensure(0);  // bound even when F is not read
@@ -189,13 +186,13 @@ class DeviceMapOptimizer final : public train::MapOptimizer {
     backward_.record(b, s, in, setup_.raster);
     const DeviceGradients g = backward_.gradients();
     const size_t N = s.N, D = size_t(s.D);
-    const train::MapAdamSettings& adam = setup_.adam;
-    groups_[0]->step(b, map_->means, g.means, 3 * N, adam.lr_means);
-    groups_[1]->step(b, map_->log_radii, g.log_radii, N, adam.lr_log_radii);
-    groups_[2]->step(b, map_->colors, g.colors, 3 * N, adam.lr_colors);
-    groups_[3]->step(b, map_->opacity_logits, g.opacity_logits, N, adam.lr_opacity);
+    const MappingLearningRates& lr = setup_.learning_rates;
+    groups_[0]->step(b, map_->means, g.means, 3 * N, lr.means);
+    groups_[1]->step(b, map_->log_radii, g.log_radii, N, lr.log_radii);
+    groups_[2]->step(b, map_->colors, g.colors, 3 * N, lr.colors);
+    groups_[3]->step(b, map_->opacity_logits, g.opacity_logits, N, lr.opacity);
     // As the host loop: the semantic group steps whenever the channels were rendered.
-    if (s.semantics_rendered) groups_[4]->step(b, map_->semantics, g.semantics, D * N, adam.lr_semantics);
+    if (s.semantics_rendered) groups_[4]->step(b, map_->semantics, g.semantics, D * N, lr.semantics);
     b.submit_and_wait();
     float values[3] = {0, 0, 0};
     loss_values_.download(values, (device_semantic ? 3 : 1) * sizeof(float));
@@ -227,7 +224,6 @@ class DeviceMapOptimizer final : public train::MapOptimizer {
   BackwardPass& backward_;
   std::shared_ptr<VulkanState> state_;
   MapOptimizerSetup setup_;
-  MappingLossWeights weights_;
   MappingLoss loss_;
   Compaction compaction_;
   Batch batch_;

@@ -68,7 +68,8 @@ void MappingLoss::record(Batch& batch, const Buffer& color, const Buffer& depth,
   partials_.ensure(size_t(groups) * 3 * sizeof(float));
 
   // As color_l1_ssim_loss: SSIM only with s > 0 (and here only where it counts, color != 0).
-  const double s = weights.ssim, cw = weights.color, dw = weights.depth;
+  // The weights as the device's floats (the semantic weight is the semantic term's).
+  const double s = float(weights.ssim), cw = float(weights.color), dw = float(weights.depth);
   const bool ssim = s > 0 && cw != 0;
   const double inv_values = n ? 1.0 / (3.0 * double(n)) : 0.0;
   const double inv_valid = valid_depth_pixels ? 1.0 / double(valid_depth_pixels) : 0.0;

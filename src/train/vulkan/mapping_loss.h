@@ -17,16 +17,13 @@
 #include <cstdint>
 #include <memory>
 
+#include <hierslam/mapping_settings.h>
+
 #include "raster/vulkan/batch.h"
 #include "raster/vulkan/buffer.h"
 #include "raster/vulkan/kernel.h"
 
 namespace hierslam::vk {
-
-/// The mapping loss's weights (slam::MappingConfig's depth_weight, color_weight, ssim_weight).
-struct MappingLossWeights {
-  float depth = 1.f, color = 0.5f, ssim = 0.2f;
-};
 
 class MappingLoss {
  public:
