@@ -69,11 +69,11 @@ layout(std430, binding = 12) readonly buffer GradDepth { float grad_depth[]; };
 layout(std430, binding = 13) readonly buffer GradSilhouette { float grad_silhouette[]; };
 layout(std430, binding = 14) readonly buffer GradSemantics { float grad_semantics[]; };
 #if defined(HS_RECORDS)
-layout(std430, binding = 15) writeonly buffer Records { float records[]; };  // K x RW, zeroed
+layout(std430, binding = 15) writeonly buffer Sums { float sums[]; };  // records: K x RW, zeroed
 #elif defined(HS_NO_FLOAT_ATOMICS)
-layout(std430, binding = 15) buffer Accum { uint accum[]; };  // N x RW float bits
+layout(std430, binding = 15) buffer Sums { uint sums[]; };  // accumulators: N x RW float bits
 #else
-layout(std430, binding = 15) buffer Accum { float accum[]; };  // N x RW
+layout(std430, binding = 15) buffer Sums { float sums[]; };  // accumulators: N x RW
 #endif
 layout(std430, binding = 16) buffer PixelState { vec2 pixel_state[]; };  // T, P between passes
 
@@ -100,16 +100,16 @@ shared float s_part[2][HS_REDUCE_CHANNELS][HS_MAX_SUBGROUPS];
 #if defined(HS_NO_FLOAT_ATOMICS)
 // atomicAdd on a float stored as bits: retry until no other invocation wrote in between.
 void accumulate(uint at, float value) {
-  uint seen = accum[at];
+  uint seen = sums[at];
   for (;;) {
     const uint want = floatBitsToUint(uintBitsToFloat(seen) + value);
-    const uint before = atomicCompSwap(accum[at], seen, want);
+    const uint before = atomicCompSwap(sums[at], seen, want);
     if (before == seen) break;
     seen = before;
   }
 }
 #elif !defined(HS_RECORDS)
-void accumulate(uint at, float value) { atomicAdd(accum[at], value); }
+void accumulate(uint at, float value) { atomicAdd(sums[at], value); }
 #endif
 
 void main() {
@@ -247,7 +247,7 @@ void main() {
           float sum = 0.0;
           [[unroll]] for (uint sg = 0; sg < HS_MAX_SUBGROUPS; ++sg)
             if (sg < gl_NumSubgroups) sum += s_part[parity][lid][sg];
-          if (sum != 0.0) records[rec_at + c0 + lid] = sum;  // the buffer is zeroed
+          if (sum != 0.0) sums[rec_at + c0 + lid] = sum;  // the buffer is zeroed
         }
         parity ^= 1u;  // the next write goes to the other half: no second barrier needed
       }

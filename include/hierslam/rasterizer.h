@@ -52,9 +52,9 @@ struct RenderResult {
   ImageF depth;         ///< W x H x 1, blended camera-space z (not normalised by silhouette)
   ImageF silhouette;    ///< W x H x 1, sum of alpha * T
   ImageF semantics;     ///< W x H x D, empty unless D > 0 and render_semantics
-  ImageF final_T;       ///< W x H x 1, transmittance after the last contributor
-  ImageI32 last_index;  ///< W x H x 1, entries of the pixel's tile list visited (0 = none)
   RasterStats stats;
+  /// What backward() and pose_jacobian() walk back from: the projection, the sorted lists and
+  /// the blend's per-pixel record (backend-private).
   std::shared_ptr<const RasterState> state;
 };
 

@@ -6,6 +6,7 @@
 
 #include "brute_force.h"
 #include "raster/cpu/blend_dispatch.h"
+#include "raster/raster_state.h"
 
 using namespace hierslam;
 using namespace hierslam::testing;
@@ -142,7 +143,7 @@ TEST(CpuForward, PublicInterfaceOnMap) {
   EXPECT_NEAR(r.depth.at(31, 23), 2.0f * 0.99f, 1e-3);
   EXPECT_NEAR(r.silhouette.at(31, 23), 0.99f, 1e-3);
   EXPECT_NEAR(r.semantics.at(31, 23, 1), -0.99f, 1e-3);
-  EXPECT_EQ(r.last_index.at(31, 23), 1);
+  EXPECT_EQ(blend_record(r).last_index.at(31, 23), 1);
   EXPECT_EQ(r.stats.visible, 1u);
   EXPECT_EQ(r.silhouette.at(0, 0), 0.f);  // outside the 3-sigma ellipse (radius 30 px)
 
@@ -156,7 +157,7 @@ TEST(CpuForward, PublicInterfaceOnMap) {
   GaussianMap empty(0);
   const RenderResult e = raster->forward(empty, cam, RasterSettings{});
   EXPECT_EQ(e.stats.intersections, 0u);
-  for (float t : e.final_T.data) EXPECT_EQ(t, 1.f);
+  for (float t : blend_record(e).final_T.data) EXPECT_EQ(t, 1.f);
 }
 
 TEST(CpuForward, RejectsBadCamera) {

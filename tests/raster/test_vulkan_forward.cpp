@@ -65,7 +65,7 @@ Comparison compare(const RenderResult& want, const RenderResult& got) {
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
       ++c.pixels;
-      bool ok = want.last_index.at(x, y) == got.last_index.at(x, y);
+      bool ok = blend_record(want).last_index.at(x, y) == blend_record(got).last_index.at(x, y);
       double worst = 0, r;
       auto check = [&](const ImageF& a, const ImageF& b) {
         for (int ch = 0; ch < a.channels; ++ch) {
@@ -76,7 +76,7 @@ Comparison compare(const RenderResult& want, const RenderResult& got) {
       check(want.color, got.color);
       check(want.depth, got.depth);
       check(want.silhouette, got.silhouette);
-      check(want.final_T, got.final_T);
+      check(blend_record(want).final_T, blend_record(got).final_T);
       if (!want.semantics.empty() && !got.semantics.empty()) check(want.semantics, got.semantics);
       if (ok) c.worst = std::max(c.worst, worst);
       else ++c.mismatched;
@@ -164,7 +164,7 @@ TEST(VulkanForward, OneHugeGaussianAndEmptyTiles) {
   expect_matches_cpu(map_of(corner), camera_of(corner), true, "one small Gaussian, empty tiles");
   const RenderResult r = make_vulkan_rasterizer()->forward(map_of(corner), camera_of(corner), RasterSettings{});
   int untouched = 0;
-  for (float t : r.final_T.data) untouched += (t == 1.f);
+  for (float t : blend_record(r).final_T.data) untouched += (t == 1.f);
   EXPECT_GT(untouched, 70 * 50 - 200);
   EXPECT_LT(untouched, 70 * 50);
 }
@@ -188,7 +188,7 @@ TEST(VulkanForward, LongTileListsAreBlendedToTheEnd) {
   cam.intrinsics = {40, 40, 7.5, 7.5, 16, 16};
   expect_matches_cpu(map, cam, true, "80001 keys in one tile");
   const RenderResult r = make_vulkan_rasterizer()->forward(map, cam, RasterSettings{});
-  EXPECT_EQ(r.last_index.at(7, 7), 80001);
+  EXPECT_EQ(blend_record(r).last_index.at(7, 7), 80001);
   EXPECT_NEAR(r.color.at(7, 7, 0), 0.99f, 1e-3);
 }
 
@@ -233,7 +233,7 @@ TEST(VulkanForward, EmptyMapAndNothingVisible) {
   GaussianMap empty(3);
   const RenderResult e = gpu->forward(empty, cam, RasterSettings{});
   EXPECT_EQ(e.stats.intersections, 0u);
-  for (float t : e.final_T.data) EXPECT_EQ(t, 1.f);
+  for (float t : blend_record(e).final_T.data) EXPECT_EQ(t, 1.f);
   for (float s : e.semantics.data) EXPECT_EQ(s, 0.f);
   EXPECT_EQ(e.semantics.channels, 3);
 
@@ -242,7 +242,7 @@ TEST(VulkanForward, EmptyMapAndNothingVisible) {
   map.add(mean, std::log(0.2f), color, 10.f);
   const RenderResult one = gpu->forward(map, cam, RasterSettings{});
   EXPECT_NEAR(one.color.at(31, 23, 1), 0.4f * 0.99f, 1e-3);
-  EXPECT_EQ(one.last_index.at(31, 23), 1);
+  EXPECT_EQ(blend_record(one).last_index.at(31, 23), 1);
   EXPECT_EQ(one.stats.visible, 1u);
   cam.world_to_camera(2, 3) = -3;  // behind the camera
   const RenderResult behind = gpu->forward(map, cam, RasterSettings{});
@@ -262,7 +262,7 @@ TEST(VulkanForward, RepeatedRendersAreBitwiseIdentical) {
   const RenderResult b = gpu->forward(map, camera_of(s), RasterSettings{});
   EXPECT_EQ(a.color.data, b.color.data);
   EXPECT_EQ(a.semantics.data, b.semantics.data);
-  EXPECT_EQ(a.last_index.data, b.last_index.data);
+  EXPECT_EQ(blend_record(a).last_index.data, blend_record(b).last_index.data);
 }
 
 TEST(VulkanForward, ResidentMapUploadsOnlyWhatChanged) {

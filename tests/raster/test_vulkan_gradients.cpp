@@ -25,6 +25,7 @@
 #include <hierslam/error.h>
 #include <hierslam/rasterizer.h>
 
+#include "raster/raster_state.h"
 #include "random_scene.h"
 
 using namespace hierslam;
@@ -155,9 +156,10 @@ std::vector<unsigned char> flipped_pixels(const Scene& s, const RenderResult& cp
     return false;
   };
   for (size_t p = 0; p < flip.size(); ++p)
-    flip[p] = cpu.last_index.data[p] != dev.last_index.data[p] || differs(cpu.color, dev.color, p) ||
+    flip[p] = blend_record(cpu).last_index.data[p] != blend_record(dev).last_index.data[p] ||
+              differs(cpu.color, dev.color, p) ||
               differs(cpu.depth, dev.depth, p) || differs(cpu.silhouette, dev.silhouette, p) ||
-              differs(cpu.final_T, dev.final_T, p) ||
+              differs(blend_record(cpu).final_T, blend_record(dev).final_T, p) ||
               (!cpu.semantics.empty() && differs(cpu.semantics, dev.semantics, p));
 
   // Clamp decisions, from the CPU's own lists (the CPU pipeline run again on the same floats).
@@ -354,7 +356,7 @@ TEST(VulkanGradients, EmptyTilesAreEmpty) {
     for (int tx = 0; tx < W / 16; ++tx) {
       bool none = true;
       for (int y = 16 * ty; y < 16 * ty + 16; ++y)
-        for (int x = 16 * tx; x < 16 * tx + 16; ++x) none = none && f.last_index.at(x, y) == 0;
+        for (int x = 16 * tx; x < 16 * tx + 16; ++x) none = none && blend_record(f).last_index.at(x, y) == 0;
       if (!none) continue;
       ++empty;
       for (int y = 16 * ty; y < 16 * ty + 16; ++y)
@@ -363,7 +365,7 @@ TEST(VulkanGradients, EmptyTilesAreEmpty) {
           for (int c = 0; c < 3; ++c) ASSERT_EQ(f.color.at(x, y, c), 0.f) << x << "," << y;
           ASSERT_EQ(f.depth.at(x, y), 0.f) << x << "," << y;
           ASSERT_EQ(f.silhouette.at(x, y), 0.f) << x << "," << y;
-          ASSERT_EQ(f.final_T.at(x, y), 1.f) << x << "," << y;
+          ASSERT_EQ(blend_record(f).final_T.at(x, y), 1.f) << x << "," << y;
         }
     }
   ASSERT_GT(empty, 0) << "the scene was meant to leave tiles empty";
@@ -492,8 +494,8 @@ TEST(VulkanGradients, LongTileListsAreWalkedToTheEnd) {
   auto cpu = make_cpu_rasterizer();
   const RenderResult fc = cpu->forward(map, cam, settings);
   const RenderResult fv = vk->forward(map, cam, settings);
-  ASSERT_EQ(fc.last_index.at(7, 7), 12001);
-  if (fv.last_index.at(7, 7) != 12001)
+  ASSERT_EQ(blend_record(fc).last_index.at(7, 7), 12001);
+  if (blend_record(fv).last_index.at(7, 7) != 12001)
     GTEST_SKIP() << "the forward pass does not reach the end of the list on this device";
   RenderGradInput grad;
   grad.color = ImageF(16, 16, 3, 0.5f);

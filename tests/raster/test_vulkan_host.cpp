@@ -244,5 +244,31 @@ TEST(VulkanHost, PushConstantsThatDriftFromTheShaderAreRefused) {
   EXPECT_EQ(vk::push_layout<ShortAdamPush>().name, "ShortAdamPush");
 }
 
+// Buffers are bound by the names the shaders give their arrays, read from the SPIR-V: a list
+// in the shader's order passes, a swapped or a short one is refused naming both sides.
+TEST(VulkanHost, BindingsAreCheckedByName) {
+  HS_REQUIRE_VULKAN(ctx);
+  vk::Kernel adam(ctx, "adam");
+  EXPECT_EQ(adam.binding_names(), (std::vector<std::string>{"params", "grads", "m", "v"}));
+  vk::Kernel blend(ctx, "blend_forward");
+  ASSERT_EQ(blend.binding_names().size(), 17u);
+  EXPECT_EQ(blend.binding_names()[13], "final_T");
+  EXPECT_EQ(blend.binding_names()[16], "pixel_box");
+
+  vk::Buffer params(ctx, "params buffer"), grads(ctx, "grads buffer"), m(ctx, "m buffer"), v(ctx, "v buffer");
+  const vk::Binding in_order[] = {{"params", &params}, {"grads", &grads}, {"m", &m}, {"v", &v}};
+  EXPECT_NO_THROW(adam.check_bindings(in_order, 4));
+  const vk::Binding swapped[] = {{"params", &params}, {"m", &m}, {"grads", &grads}, {"v", &v}};
+  try {
+    adam.check_bindings(swapped, 4);
+    ADD_FAILURE() << "swapped bindings accepted";
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("kernel 'adam': binding 1 is 'grads' in the shader, the host binds 'm' (buffer 'm buffer')"),
+              std::string::npos) << msg;
+  }
+  EXPECT_THROW(adam.check_bindings(in_order, 3), Error);
+}
+
 }  // namespace
 }  // namespace hierslam

@@ -71,14 +71,14 @@ class CpuRasterizer final : public Rasterizer {
     state->map_size = map.size();
     state->width = cam.width;
     state->height = cam.height;
+    state->blend.final_T = std::move(images.final_T);
+    state->blend.last_index = std::move(images.last_index);
 
     RenderResult r;
     r.color = std::move(images.color);
     r.depth = std::move(images.depth);
     r.silhouette = std::move(images.silhouette);
     r.semantics = std::move(images.semantics);
-    r.final_T = std::move(images.final_T);
-    r.last_index = std::move(images.last_index);
     r.stats.gaussians = map.size();
     r.stats.visible = state->forward.proj.visible;
     r.stats.intersections = state->forward.bins.keys.size();
@@ -111,7 +111,7 @@ class CpuRasterizer final : public Rasterizer {
     g.silhouette = &grad.silhouette;
     g.semantics = &grad.semantics;
     cpu::ParamGradients<float> pg;
-    cpu::render_backward(view_of(map), cam, state->forward, fwd.final_T, fwd.last_index, g, pg,
+    cpu::render_backward(view_of(map), cam, state->forward, state->blend.final_T, state->blend.last_index, g, pg,
                          thread_count(settings), &records_);
     MapGradients out;
     out.means = std::move(pg.means);
@@ -137,7 +137,7 @@ class CpuRasterizer final : public Rasterizer {
     const auto t0 = std::chrono::steady_clock::now();
     PoseJacobian out;
     out.stride = stride;
-    cpu::pose_jacobian(view_of(map), state->forward.proj, state->forward.bins, cam, fwd.last_index,
+    cpu::pose_jacobian(view_of(map), state->forward.proj, state->forward.bins, cam, state->blend.last_index,
                        stride, out.image, thread_count(settings), &tangents_);
     out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return out;

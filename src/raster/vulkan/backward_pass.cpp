@@ -149,9 +149,7 @@ void BackwardPass::record_blend(Batch& b, VulkanState& s, const DeviceGradInput&
     bp.pass = pass;
     bp.last_pass = pass + 1 == passes;
     b.dispatch(blend,
-               {&s.tile_ranges, &s.slots, &s.slot_owner, &s.mean2d, &s.conic, &s.opacity, &s.p_cam,
-                &s.map->colors, &s.map->semantics, &s.final_T, &s.last_index, g_color, g_depth,
-                g_silhouette, g_semantics, &sums_, &pixel_state_},
+               {{"tile_ranges", &s.tile_ranges}, {"slots", &s.slots}, {"slot_owner", &s.slot_owner}, {"mean2d", &s.mean2d}, {"conic", &s.conic}, {"opacity", &s.opacity}, {"p_cam", &s.p_cam}, {"colors", &s.map->colors}, {"semantics", &s.map->semantics}, {"final_T", &s.final_T}, {"last_index", &s.last_index}, {"grad_color", g_color}, {"grad_depth", g_depth}, {"grad_silhouette", g_silhouette}, {"grad_semantics", g_semantics}, {"sums", &sums_}, {"pixel_state", &pixel_state_}},
                bp, uint32_t(s.tiles_x), uint32_t(s.tiles_y));
   }
 }
@@ -175,11 +173,9 @@ void BackwardPass::record_project(Batch& b, VulkanState& s) {
   pose_partials_.ensure(6 * size_t(partials) * sizeof(float));
   pose_.ensure(6 * sizeof(float));
   b.dispatch(project_,
-             {&s.offsets, &sums_, &s.tiles_touched, &s.p_cam, &s.conic, &s.opacity,
-              &s.map->log_radii, &out_means_, &out_log_radii_, &out_colors_, &out_opacity_logits_,
-              &out_semantics_, &pose_partials_},
+             {{"offsets", &s.offsets}, {"sums", &sums_}, {"tiles_touched", &s.tiles_touched}, {"p_cam", &s.p_cam}, {"conic", &s.conic}, {"opacity", &s.opacity}, {"log_radii", &s.map->log_radii}, {"grad_means", &out_means_}, {"grad_log_radii", &out_log_radii_}, {"grad_colors", &out_colors_}, {"grad_opacity_logits", &out_opacity_logits_}, {"grad_semantics", &out_semantics_}, {"pose_partials", &pose_partials_}},
              pp, gx, gy);
-  b.dispatch(pose_reduce_, {&pose_partials_, &pose_}, PoseReducePush{partials}, 1);
+  b.dispatch(pose_reduce_, {{"pose_partials", &pose_partials_}, {"pose", &pose_}}, PoseReducePush{partials}, 1);
 }
 
 void BackwardPass::record(Batch& batch, VulkanState& state, const DeviceGradInput& grad,
@@ -192,8 +188,7 @@ DeviceGradients BackwardPass::gradients() const {
   return {out_means_, out_log_radii_, out_colors_, out_opacity_logits_, out_semantics_, pose_};
 }
 
-MapGradients BackwardPass::run(VulkanState& s, const RenderResult& forward,
-                               const RenderGradInput& grad, const RasterSettings& settings) {
+MapGradients BackwardPass::run(VulkanState& s, const RenderGradInput& grad, const RasterSettings& settings) {
   const int W = s.width, H = s.height;
   const int D = s.semantics_rendered ? s.D : 0;
   raster::check_grad_image(grad.color, "color", W, H, 3);
@@ -210,7 +205,7 @@ MapGradients BackwardPass::run(VulkanState& s, const RenderResult& forward,
   if (upload_image(grad_depth_, grad.depth)) in.depth = &grad_depth_;
   if (upload_image(grad_silhouette_, grad.silhouette)) in.silhouette = &grad_silhouette_;
   if (s.semantics_rendered && upload_image(grad_semantics_, grad.semantics)) in.semantics = &grad_semantics_;
-  record_blend(b, s, in, settings, &forward.last_index.data);
+  record_blend(b, s, in, settings, &s.blend.last_index.data);
   b.submit_and_wait();
   MapGradients out;
   out.blend_ms = ms_since(t0);
@@ -233,8 +228,7 @@ MapGradients BackwardPass::run(VulkanState& s, const RenderResult& forward,
 
 // The forward-mode pose pass: pose_tangents (per Gaussian) then pose_jacobian (per tile), on
 // the forward's projection, bins and last_index still on the device.
-PoseJacobian BackwardPass::pose_jacobian(VulkanState& s, const RenderResult& forward, int stride) {
-  (void)forward;  // last_index is on the device
+PoseJacobian BackwardPass::pose_jacobian(VulkanState& s, int stride) {
   if (stride < 1) throw Error("rasterizer pose_jacobian: stride must be >= 1");
   const auto t0 = Clock::now();
   if (!pose_tangents_) pose_tangents_ = std::make_unique<Kernel>(ctx_, "pose_tangents");
@@ -245,13 +239,12 @@ PoseJacobian BackwardPass::pose_jacobian(VulkanState& s, const RenderResult& for
   jacobian_.ensure(JW * pixels * sizeof(float));
   Batch& b = batch_;
   const PoseTangentsPush tp{s.camera, uint32_t(N)};
-  b.dispatch_items(*pose_tangents_, {&s.tiles_touched, &s.p_cam, &s.conic, &s.map->log_radii, &tangents_},
+  b.dispatch_items(*pose_tangents_, {{"tiles_touched", &s.tiles_touched}, {"p_cam", &s.p_cam}, {"conic", &s.conic}, {"log_radii", &s.map->log_radii}, {"tangents", &tangents_}},
                    tp, N);
   b.fill(jacobian_, 0u, JW * pixels * sizeof(float));  // the pixels the stride skips are 0
   const PoseJacobianPush jp{uint32_t(s.width), uint32_t(s.height), uint32_t(s.tiles_x), uint32_t(stride)};
   b.dispatch(*pose_blend_,
-             {&s.tile_ranges, &s.slots, &s.slot_owner, &s.mean2d, &s.conic, &s.opacity, &s.p_cam,
-              &s.map->colors, &s.last_index, &tangents_, &jacobian_},
+             {{"tile_ranges", &s.tile_ranges}, {"slots", &s.slots}, {"slot_owner", &s.slot_owner}, {"mean2d", &s.mean2d}, {"conic", &s.conic}, {"opacity", &s.opacity}, {"p_cam", &s.p_cam}, {"colors", &s.map->colors}, {"last_index", &s.last_index}, {"tangents", &tangents_}, {"jacobian", &jacobian_}},
              jp, uint32_t(s.tiles_x), uint32_t(s.tiles_y));
   b.submit_and_wait();
 

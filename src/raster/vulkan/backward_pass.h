@@ -54,8 +54,7 @@ class BackwardPass {
   /// layout and meaning of the CPU backend's MapGradients; blend_ms and project_ms are the wall
   /// times of the two submissions (grad upload + blend_backward; project_backward + pose_reduce
   /// + download).
-  MapGradients run(VulkanState& state, const RenderResult& forward, const RenderGradInput& grad,
-                   const RasterSettings& settings);
+  MapGradients run(VulkanState& state, const RenderGradInput& grad, const RasterSettings& settings);
 
   /// The backward stages recorded into `batch` (not submitted) for output gradients on the
   /// device; the gradients stay there (gradients()). `last_index` is the forward's host image
@@ -66,7 +65,7 @@ class BackwardPass {
   DeviceGradients gradients() const;
 
   /// The per-pixel pose Jacobian (PoseJacobian) of the forward pass that left `state`.
-  PoseJacobian pose_jacobian(VulkanState& state, const RenderResult& forward, int stride);
+  PoseJacobian pose_jacobian(VulkanState& state, int stride);
 
  private:
   Kernel& blend_kernel(bool deterministic, bool cas);

@@ -18,22 +18,27 @@ class Batch {
   Batch(const Batch&) = delete;
   Batch& operator=(const Batch&) = delete;
 
-  /// Records `kernel` on `buffers` (bindings 0..n-1) with `push` as its push constants (a
-  /// struct of push_constants.h, checked against the shader's push block), over groups_x *
-  /// groups_y * groups_z workgroups.
+  /// Records `kernel` on `buffers` (bindings 0..n-1, each named as the shader names it and
+  /// checked against the SPIR-V) with `push` as its push constants (a struct of
+  /// push_constants.h, checked against the shader's push block), over groups_x * groups_y *
+  /// groups_z workgroups.
   /// A dispatch with zero groups records nothing.
   template <typename Push>
-  void dispatch(Kernel& kernel, std::initializer_list<const Buffer*> buffers, const Push& push,
+  void dispatch(Kernel& kernel, std::initializer_list<Binding> buffers, const Push& push,
                 uint32_t groups_x, uint32_t groups_y = 1, uint32_t groups_z = 1) {
     static_assert(sizeof(Push) <= kMaxPushBytes && sizeof(Push) % 4 == 0, "push constants: <= 128 bytes, multiple of 4");
     kernel.check_push(push_layout<Push>());
-    dispatch_raw(kernel, std::vector<const Buffer*>(buffers), &push, uint32_t(sizeof(Push)), groups_x, groups_y, groups_z);
+    kernel.check_bindings(buffers.begin(), buffers.size());
+    std::vector<const Buffer*> bound;
+    bound.reserve(buffers.size());
+    for (const Binding& b : buffers) bound.push_back(b.buffer);
+    dispatch_raw(kernel, bound, &push, uint32_t(sizeof(Push)), groups_x, groups_y, groups_z);
   }
   /// Enough workgroups of the kernel's local size x for `items` invocations, spread over x and
   /// y when x alone would pass the device's workgroup count limit (shaders use the linear
   /// index of common.glsl, hs_global_index()).
   template <typename Push>
-  void dispatch_items(Kernel& kernel, std::initializer_list<const Buffer*> buffers, const Push& push,
+  void dispatch_items(Kernel& kernel, std::initializer_list<Binding> buffers, const Push& push,
                       uint64_t items) {
     uint32_t gx, gy;
     groups_for(kernel, items, gx, gy);

@@ -122,8 +122,7 @@ void ForwardPass::record_project(VulkanState& s) {
   s.counters.ensure_of<uint32_t>(4);
   batch_.fill(s.counters, 0, 4 * sizeof(uint32_t));
   batch_.dispatch_items(project_,
-                        {&map.means, &map.log_radii, &map.opacity_logits, &s.p_cam, &s.mean2d, &s.cov2d,
-                         &s.conic, &s.opacity, &s.pixel_box, &s.tiles_touched, &s.counters},
+                        {{"means", &map.means}, {"log_radii", &map.log_radii}, {"opacity_logits", &map.opacity_logits}, {"p_cam", &s.p_cam}, {"mean2d", &s.mean2d}, {"cov2d", &s.cov2d}, {"conic", &s.conic}, {"opacity", &s.opacity}, {"pixel_box", &s.pixel_box}, {"tiles_touched", &s.tiles_touched}, {"counters", &s.counters}},
                         ProjectPush{s.camera, uint32_t(N)}, N);
 }
 
@@ -162,11 +161,11 @@ void ForwardPass::record_keys(VulkanState& s) {
   s.slots.ensure_of<uint32_t>(K);
   s.slot_owner.ensure_of<uint32_t>(K);
   s.tile_ranges.ensure_of<uint32_t>(2 * s.tiles);
-  batch_.dispatch_items(emit_, {&s.tiles_touched, &s.pixel_box, &s.p_cam, &s.offsets, &s.keys, &s.slots, &s.slot_owner},
+  batch_.dispatch_items(emit_, {{"tiles_touched", &s.tiles_touched}, {"pixel_box", &s.pixel_box}, {"p_cam", &s.p_cam}, {"offsets", &s.offsets}, {"keys", &s.keys}, {"slots", &s.slots}, {"slot_owner", &s.slot_owner}},
                         EmitKeysPush{uint32_t(N), uint32_t(s.tiles_x)}, N);
   sort_.record(batch_, s.keys, s.slots, uint32_t(K), uint32_t(s.tiles));
   batch_.fill(s.tile_ranges, 0, 2 * s.tiles * sizeof(uint32_t));
-  batch_.dispatch_items(ranges_, {&s.keys, &s.tile_ranges}, TileRangesPush{uint32_t(K)}, K);
+  batch_.dispatch_items(ranges_, {{"keys", &s.keys}, {"tile_ranges", &s.tile_ranges}}, TileRangesPush{uint32_t(K)}, K);
 }
 
 // (4) the blend, one workgroup per tile: one dispatch, or on a device that limits loops one per
@@ -197,9 +196,7 @@ void ForwardPass::blend(VulkanState& s) {
     push.first_window = w0 == 0;
     push.last_window = window >= K || uint64_t(w0) + window >= longest;
     batch_.dispatch(blend_,
-                    {&s.tile_ranges, &s.slots, &s.slot_owner, &s.mean2d, &s.conic, &s.opacity, &s.p_cam,
-                     &map.colors, &map.semantics, &s.color, &s.depth, &s.silhouette, &s.semantics,
-                     &s.final_T, &s.last_index, &s.tile_pairs, &s.pixel_box},
+                    {{"tile_ranges", &s.tile_ranges}, {"slots", &s.slots}, {"slot_owner", &s.slot_owner}, {"mean2d", &s.mean2d}, {"conic", &s.conic}, {"opacity", &s.opacity}, {"p_cam", &s.p_cam}, {"colors", &map.colors}, {"semantics", &map.semantics}, {"color_out", &s.color}, {"depth_out", &s.depth}, {"silhouette_out", &s.silhouette}, {"semantics_out", &s.semantics}, {"final_T", &s.final_T}, {"last_index", &s.last_index}, {"tile_pairs", &s.tile_pairs}, {"pixel_box", &s.pixel_box}},
                     push, uint32_t(s.tiles_x), uint32_t(s.tiles_y));
     if (push.last_window) break;
   }
@@ -208,16 +205,17 @@ void ForwardPass::blend(VulkanState& s) {
 
 // The images into `out`; returns the blended pairs (a statistic for callers of forward(): the
 // device loops skip this read).
-size_t ForwardPass::read_outputs(const VulkanState& s, RenderResult& out) {
+size_t ForwardPass::read_outputs(VulkanState& s, RenderResult& out) {
   const int W = s.width, H = s.height, RD = s.semantics_rendered ? s.D : 0;
   download_image(s.color, out.color, W, H, 3);
   download_image(s.depth, out.depth, W, H, 1);
   download_image(s.silhouette, out.silhouette, W, H, 1);
   if (RD) download_image(s.semantics, out.semantics, W, H, RD);
   else out.semantics = ImageF();
-  download_image(s.final_T, out.final_T, W, H, 1);
-  out.last_index = ImageI32(W, H, 1);
-  s.last_index.download(out.last_index.data.data(), out.last_index.data.size() * sizeof(int32_t));
+  // The blend record stays with the state (the backward pass sizes its windows by last_index).
+  download_image(s.final_T, s.blend.final_T, W, H, 1);
+  s.blend.last_index = ImageI32(W, H, 1);
+  s.last_index.download(s.blend.last_index.data.data(), s.blend.last_index.data.size() * sizeof(int32_t));
   std::vector<uint32_t> tile_pairs(s.tiles);
   s.tile_pairs.download(tile_pairs.data(), tile_pairs.size() * sizeof(uint32_t));
   return std::accumulate(tile_pairs.begin(), tile_pairs.end(), size_t(0));

@@ -33,7 +33,7 @@ class ForwardPass {
   uint64_t count_keys(VulkanState& s, uint32_t* visible);
   void record_keys(VulkanState& s);
   void blend(VulkanState& s);
-  size_t read_outputs(const VulkanState& s, RenderResult& out);
+  size_t read_outputs(VulkanState& s, RenderResult& out);
   /// Keys of each tile list blended per dispatch (see blend_forward.comp, "Windows").
   uint32_t blend_window(int render_dims) const;
 

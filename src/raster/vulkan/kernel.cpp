@@ -5,6 +5,7 @@
 #include <cxxabi.h>
 #include <cstdlib>
 #include <functional>
+#include <cstring>
 #include <map>
 
 #include <hierslam/error.h>
@@ -113,6 +114,34 @@ std::vector<PushMember> reflect_push_block(const SpirvBlob& b) {
   return members;
 }
 
+// The name of each storage buffer binding's array (set 0, binding i: the one member of its block,
+// `float final_T[]` -> "final_T"), from OpMemberName; "" where the SPIR-V carries no name.
+std::vector<std::string> reflect_binding_names(const SpirvBlob& b) {
+  enum : uint32_t { kOpMemberName = 6, kOpTypePointer = 32, kOpVariable = 59, kOpDecorate = 71, kDecorationBinding = 33 };
+  std::map<uint32_t, std::string> first_member;  // struct id -> member 0's name
+  std::map<uint32_t, uint32_t> pointee, variable_type, binding_of;
+  for (size_t i = 5; i < b.count;) {
+    const uint32_t op = b.words[i] & 0xffff, len = b.words[i] >> 16;
+    if (len == 0 || i + len > b.count) break;
+    const uint32_t* w = b.words + i;
+    if (op == kOpMemberName && len >= 4 && w[2] == 0)
+      first_member[w[1]] = std::string(reinterpret_cast<const char*>(w + 3), strnlen(reinterpret_cast<const char*>(w + 3), 4 * (len - 3)));
+    if (op == kOpTypePointer && len >= 4) pointee[w[1]] = w[3];
+    if (op == kOpVariable && len >= 4) variable_type[w[2]] = w[1];
+    if (op == kOpDecorate && len >= 4 && w[2] == kDecorationBinding) binding_of[w[1]] = w[3];
+    i += len;
+  }
+  std::vector<std::string> names;
+  for (const auto& [variable, binding] : binding_of) {
+    if (names.size() <= binding) names.resize(binding + 1);
+    const auto type = variable_type.find(variable);
+    if (type == variable_type.end() || !pointee.count(type->second)) continue;
+    const auto member = first_member.find(pointee[type->second]);
+    if (member != first_member.end()) names[binding] = member->second;
+  }
+  return names;
+}
+
 std::string describe(const PushMember& m) {
   return "offset " + std::to_string(m.offset) + ", " + std::to_string(m.size) + " bytes";
 }
@@ -126,6 +155,8 @@ Kernel::Kernel(std::shared_ptr<Context> ctx, const std::string& name, int bindin
   reflect(blob, reflected, local_size_);
   push_block_ = reflect_push_block(blob);
   bindings_ = bindings >= 0 ? uint32_t(bindings) : reflected;
+  binding_names_ = reflect_binding_names(blob);
+  binding_names_.resize(bindings_);
   VkDevice dev = ctx_->device();
 
   VkShaderModuleCreateInfo mci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
@@ -271,6 +302,19 @@ VkDescriptorSet Kernel::descriptor_set(const std::vector<const Buffer*>& buffers
   vkUpdateDescriptorSets(ctx_->device(), uint32_t(writes.size()), writes.data(), 0, nullptr);
   cache_.push_back({std::move(key), set});
   return set;
+}
+
+void Kernel::check_bindings(const Binding* bindings, size_t count) const {
+  if (count != bindings_)
+    throw Error("vulkan: kernel '" + name_ + "' has " + std::to_string(bindings_) + " bindings, " +
+                std::to_string(count) + " buffers given");
+  for (size_t i = 0; i < count; ++i) {
+    const std::string& declared = binding_names_[i];
+    if (!declared.empty() && declared != bindings[i].name)
+      throw Error("vulkan: kernel '" + name_ + "': binding " + std::to_string(i) + " is '" + declared +
+                  "' in the shader, the host binds '" + bindings[i].name + "'" +
+                  (bindings[i].buffer ? " (buffer '" + bindings[i].buffer->name() + "')" : std::string()));
+  }
 }
 
 }  // namespace hierslam::vk

@@ -3,7 +3,9 @@
 // 0..n-1 of set 0) + pipeline; uniforms go in push constants. The binding count is read from
 // the SPIR-V (the highest Binding decoration + 1); the push-constant range is the device's
 // guaranteed minimum of 128 bytes. The shader's push block (each member's offset and size) is
-// read from the SPIR-V too, and check_push() compares a host struct (push_constants.h) with it.
+// read from the SPIR-V too, and check_push() compares a host struct (push_constants.h) with it;
+// so are the bindings' names (each block's array), which check_bindings() compares with the
+// names a dispatch binds its buffers under.
 //
 // Descriptor sets are cached per combination of bound buffers: a kernel dispatched again with
 // the same buffers rebinds its set without writing it; different buffers (the ping-pong passes
@@ -20,6 +22,13 @@
 namespace hierslam::vk {
 
 constexpr uint32_t kMaxPushBytes = 128;
+
+/// A buffer bound to a kernel under the name the shader gives its array (binding 13 of
+/// blend_forward is `float final_T[]`: {"final_T", &state.final_T}).
+struct Binding {
+  const char* name;
+  const Buffer* buffer;
+};
 
 class Kernel {
  public:
@@ -43,6 +52,11 @@ class Kernel {
   /// Throws naming the kernel, the struct and the first member that differ when `layout` is
   /// not the shader's push block member for member; a layout once checked is not checked again.
   void check_push(const PushLayout& layout);
+  /// The array name of each binding as the SPIR-V declares it ("" where it carries none).
+  const std::vector<std::string>& binding_names() const { return binding_names_; }
+  /// Throws naming the kernel, the binding and both names when `bindings` are not the
+  /// shader's bindings 0..n-1 in number and, name for name, in order.
+  void check_bindings(const Binding* bindings, size_t count) const;
   /// A descriptor set with `buffers` at bindings 0..n-1 (cached).
   VkDescriptorSet descriptor_set(const std::vector<const Buffer*>& buffers);
 
@@ -58,6 +72,7 @@ class Kernel {
   uint32_t bindings_ = 0;
   uint32_t local_size_[3] = {1, 1, 1};
   std::vector<PushMember> push_block_;
+  std::vector<std::string> binding_names_;
   const PushLayout* checked_push_ = nullptr;
   VkShaderModule module_ = VK_NULL_HANDLE;
   VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;

@@ -21,11 +21,11 @@ void ScanStage::record_level(Batch& batch, const Buffer& in, Buffer& out, uint32
   Buffer& sums = *sums_[level];
   sums.ensure(size_t(blocks) * 4);
   const ScanBlocksPush push{n_in, n_out};
-  batch.dispatch_items(blocks_, {&in, &out, &sums}, push, uint64_t(blocks) * 256);
+  batch.dispatch_items(blocks_, {{"in_data", &in}, {"out_data", &out}, {"block_sums", &sums}}, push, uint64_t(blocks) * 256);
   if (blocks == 1) return;
   record_level(batch, sums, sums, blocks, blocks, level + 1);
   const ScanAddPush add_push{n_out};
-  batch.dispatch_items(add_, {&out, &sums}, add_push, n_out);
+  batch.dispatch_items(add_, {{"data", &out}, {"block_offsets", &sums}}, add_push, n_out);
 }
 
 }  // namespace hierslam::vk

@@ -48,7 +48,7 @@ class VulkanRasterizer final : public Rasterizer {
                         const RenderResult& fwd, const RenderGradInput& grad) override {
     check_map_free("backward");
     vk::VulkanState& state = state_of(fwd, map, camera, settings, "backward");
-    return backward_pass().run(state, fwd, grad, settings);
+    return backward_pass().run(state, grad, settings);
   }
 
   PoseJacobian pose_jacobian(const GaussianMap& map, const Camera& camera, const RasterSettings& settings,
@@ -56,7 +56,7 @@ class VulkanRasterizer final : public Rasterizer {
     if (stride < 1) throw Error("rasterizer pose_jacobian: stride must be >= 1");
     check_map_free("pose_jacobian");
     vk::VulkanState& state = state_of(fwd, map, camera, settings, "pose_jacobian");
-    return backward_pass().pose_jacobian(state, fwd, stride);
+    return backward_pass().pose_jacobian(state, stride);
   }
 
   uint64_t transferred_bytes() const override { return ctx_->transferred_bytes(); }

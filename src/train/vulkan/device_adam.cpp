@@ -42,7 +42,7 @@ void DeviceAdam::step(Batch& batch, Buffer& params, const Buffer& grads, size_t 
   push.eps = float(settings_.eps);
   push.step = float(lr / c1);
   push.inv_sqrt_c2 = float(1.0 / std::sqrt(c2));
-  batch.dispatch_items(kernel_, {&params, &grads, &m_, &v_}, push, n);
+  batch.dispatch_items(kernel_, {{"params", &params}, {"grads", &grads}, {"m", &m_}, {"v", &v_}}, push, n);
 }
 
 void DeviceAdam::step(Buffer& params, const Buffer& grads, size_t n, double lr) {

@@ -57,13 +57,12 @@ class DevicePoseObjective final : public train::PoseObjective {
     const uint32_t groups = gx * gy;
     partials_.ensure(3 * size_t(groups) * sizeof(float));
     b.dispatch(loss_,
-               {&s.color, &s.depth, &s.silhouette, &observed_color_, &observed_depth_, &grad_color_,
-                &grad_depth_, &partials_},
+               {{"color", &s.color}, {"depth", &s.depth}, {"silhouette", &s.silhouette}, {"observed_color", &observed_color_}, {"observed_depth", &observed_depth_}, {"grad_color", &grad_color_}, {"grad_depth", &grad_depth_}, {"partials", &partials_}},
                push_, gx, gy);
     for (uint32_t column = 0; column < 3; ++column) {
       LossReducePush rp{groups, column, column == 0 ? 1.f : 0.f, column == 1 ? 1.f : 0.f,
                     column == 2 ? 1.f : 0.f, 1.f};
-      b.dispatch(reduce_, {&partials_, &values_}, rp, 1);
+      b.dispatch(reduce_, {{"partials", &partials_}, {"loss_values", &values_}}, rp, 1);
     }
     if (gradient) {
       DeviceGradInput in;

@@ -84,7 +84,7 @@ void MappingLoss::record(Batch& batch, const Buffer& color, const Buffer& depth,
   fp.depth_grad = depth_mean;
   fp.color_grad = color_mean;
   for (int i = 0; i < kSsimTaps; ++i) fp.window[i] = window_[i];
-  batch.dispatch(forward_, {&color, &depth, &observed_color, &observed_depth, &grad_color, &grad_depth, &coef_, &partials_},
+  batch.dispatch(forward_, {{"color", &color}, {"depth", &depth}, {"obs_color", &observed_color}, {"obs_depth", &observed_depth}, {"grad_color", &grad_color}, {"grad_depth", &grad_depth}, {"coef", &coef_}, {"partials", &partials_}},
                  fp, uint32_t(gx), uint32_t(gy));
 
   if (ssim) {
@@ -94,7 +94,7 @@ void MappingLoss::record(Batch& batch, const Buffer& color, const Buffer& depth,
     bp.l1_grad = color_mean;
     bp.ssim_grad = float(cw * s * inv_values);
     for (int i = 0; i < kSsimTaps; ++i) bp.window[i] = window_[i];
-    batch.dispatch(backward_, {&color, &observed_color, &coef_, &grad_color}, bp, uint32_t(gx), uint32_t(gy));
+    batch.dispatch(backward_, {{"color", &color}, {"obs_color", &observed_color}, {"coef", &coef_}, {"grad_color", &grad_color}}, bp, uint32_t(gx), uint32_t(gy));
   }
 
   LossReducePush rp{};
@@ -104,7 +104,7 @@ void MappingLoss::record(Batch& batch, const Buffer& color, const Buffer& depth,
   rp.color_mean = color_mean;
   rp.ssim_weight = ssim && n ? float(cw * s) : 0.f;
   rp.ssim_mean = float(inv_values);
-  batch.dispatch(reduce_, {&partials_, &loss_values}, rp, 1);
+  batch.dispatch(reduce_, {{"partials", &partials_}, {"loss_values", &loss_values}}, rp, 1);
 }
 
 }  // namespace hierslam::vk

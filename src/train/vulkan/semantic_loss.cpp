@@ -223,7 +223,7 @@ void SemanticLoss::record(Batch& batch, const Buffer& semantics, const Buffer& t
     if (P) batch.fill(grad_semantics, 0u, P * D * sizeof(float));
     if (with_cross) batch.fill(head_grad, 0u, head_floats * sizeof(float));
     SemanticValuesPush vp{0, 0, 0, slot, 0.f};
-    batch.dispatch(values_, {&loss_partials_, &values}, vp, 1);
+    batch.dispatch(values_, {{"partials", &loss_partials_}, {"values", &values}}, vp, 1);
     return;
   }
   check_loops(pl.busiest, pl.max_loops, P);
@@ -235,7 +235,7 @@ void SemanticLoss::record(Batch& batch, const Buffer& semantics, const Buffer& t
   SemanticInterPush ip{uint32_t(P), uint32_t(D), uint32_t(tables_.level_offset.size()), uint32_t(K), pl.inter_groups,
                inter_scale};
   batch.groups_for(inter_, P, gx, gy);
-  batch.dispatch(inter_, {&semantics, &targets, &tables_buf_, &grad_semantics, &loss_partials_}, ip, gx, gy);
+  batch.dispatch(inter_, {{"semantics", &semantics}, {"targets", &targets}, {"tables", &tables_buf_}, {"grad", &grad_semantics}, {"partials", &loss_partials_}}, ip, gx, gy);
 
   if (with_cross) {
     const uint32_t stride4 = vec4s_ ? vec4s_ : pl.dims4;
@@ -245,11 +245,13 @@ void SemanticLoss::record(Batch& batch, const Buffer& semantics, const Buffer& t
     head_partials_.ensure(uint64_t(pl.slots) * per_slot * sizeof(float));
 
     SemanticPreparePush pp{uint32_t(D), pl.dims4, uint32_t(K), stride4};
-    batch.dispatch_items(prepare_, {&head, &w4_}, pp, K * stride4);
+    batch.dispatch_items(prepare_, {{"head", &head}, {"w4", &w4_}}, pp, K * stride4);
 
     batch.groups_for(*cross_, uint64_t(pl.cross_groups) * kGroup, gx, gy);
-    const std::initializer_list<const Buffer*> cross_buffers = {&semantics, &targets,        &head,          &w4_,
-                                                                &grad_semantics, &stats_, &loss_partials_};
+    const std::initializer_list<Binding> cross_buffers = {{"semantics", &semantics}, {"targets", &targets},
+                                                          {"head", &head},           {"w4", &w4_},
+                                                          {"grad", &grad_semantics}, {"stats", &stats_},
+                                                          {"partials", &loss_partials_}};
     if (vec4s_) {
       SemanticCrossPush cp{uint32_t(P), uint32_t(D), pl.dims4, uint32_t(K), pl.cross_groups, pl.inter_groups, cross_scale};
       batch.dispatch(*cross_, cross_buffers, cp, gx, gy);
@@ -259,8 +261,9 @@ void SemanticLoss::record(Batch& batch, const Buffer& semantics, const Buffer& t
       batch.dispatch(*cross_, cross_buffers, cp, gx, gy);
     }
 
-    const std::initializer_list<const Buffer*> head_buffers = {&semantics, &targets, &head,
-                                                               &w4_,       &stats_,  &head_partials_};
+    const std::initializer_list<Binding> head_buffers = {{"semantics", &semantics}, {"targets", &targets},
+                                                         {"head", &head},           {"w4", &w4_},
+                                                         {"stats", &stats_},        {"partials", &head_partials_}};
     for (uint32_t base = 0; base < pl.chunks; base += pl.slots) {
       const uint32_t n = std::min(pl.slots, pl.chunks - base), accumulate = base > 0 ? 1u : 0u;
       if (vec4s_) {
@@ -274,11 +277,11 @@ void SemanticLoss::record(Batch& batch, const Buffer& semantics, const Buffer& t
       }
     }
     SemanticHeadReducePush rp{uint32_t(D), pl.dims4, uint32_t(K), pl.slots};
-    batch.dispatch_items(head_reduce_, {&head_partials_, &head_grad}, rp, head_floats);
+    batch.dispatch_items(head_reduce_, {{"partials", &head_partials_}, {"head_grad", &head_grad}}, rp, head_floats);
   }
 
   SemanticValuesPush vp{pl.inter_groups, pl.inter_groups, pl.cross_groups, slot, float(counted)};
-  batch.dispatch(values_, {&loss_partials_, &values}, vp, 1);
+  batch.dispatch(values_, {{"partials", &loss_partials_}, {"values", &values}}, vp, 1);
 }
 
 }  // namespace hierslam::vk
