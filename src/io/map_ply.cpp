@@ -52,17 +52,20 @@ void save_map_ply(const std::string& path, const GaussianMap& map) {
   if (!out) throw Error(path + ": write failed");
 }
 
-GaussianMap load_map_ply(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open map (no such file?)");
+namespace {
 
-  // ---- Header: "ply", the format, one vertex element of float properties. ----
-  std::string line;
-  if (!std::getline(in, line) || line != "ply") throw Error(path + ": not a PLY file (no \"ply\" first line)");
+// The header of a PLY map: "ply", the format, one vertex element of float properties.
+struct PlyHeader {
   size_t vertices = 0;
-  bool have_vertex_element = false, have_format = false;
   std::map<std::string, int> column;  // property name -> index within a vertex record
   int columns = 0;
+};
+
+PlyHeader read_ply_header(std::istream& in, const std::string& path) {
+  PlyHeader h;
+  std::string line;
+  if (!std::getline(in, line) || line != "ply") throw Error(path + ": not a PLY file (no \"ply\" first line)");
+  bool have_vertex_element = false, have_format = false;
   for (int line_no = 2;; ++line_no) {
     if (!std::getline(in, line)) throw Error(path + ": bad PLY header (no end_header)");
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -85,7 +88,7 @@ GaussianMap load_map_ply(const std::string& path) {
       if (name != "vertex" || have_vertex_element)
         throw Error(where + "element \"" + name + "\" (only one vertex element is read)");
       if (count < 0) throw Error(where + "vertex count missing");
-      vertices = static_cast<size_t>(count);
+      h.vertices = static_cast<size_t>(count);
       have_vertex_element = true;
     } else if (keyword == "property") {
       std::string type, name;
@@ -93,12 +96,24 @@ GaussianMap load_map_ply(const std::string& path) {
       if (!have_vertex_element) throw Error(where + "property before the vertex element");
       if (type != "float" && type != "float32")
         throw Error(where + "property " + name + " is " + type + " (only float properties are read)");
-      column[name] = columns++;
+      h.column[name] = h.columns++;
     } else {
       throw Error(where + "unknown keyword \"" + keyword + "\"");
     }
   }
   if (!have_format || !have_vertex_element) throw Error(path + ": bad PLY header (no format or vertex element)");
+  return h;
+}
+
+}  // namespace
+
+GaussianMap load_map_ply(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open map (no such file?)");
+  const PlyHeader header = read_ply_header(in, path);
+  const std::map<std::string, int>& column = header.column;
+  const size_t vertices = header.vertices;
+  const int columns = header.columns;
 
   const auto required = [&](const std::string& name) {
     const auto it = column.find(name);

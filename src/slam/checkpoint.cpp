@@ -146,6 +146,46 @@ class Reader {
   uint64_t file_size_ = 0;
 };
 
+// The map of a checkpoint (D semantic channels), its buffers checked against each other.
+GaussianMap read_map(Reader& r, int D) {
+  auto means = r.vec<float>(), log_radii = r.vec<float>(), colors = r.vec<float>(),
+       opacity = r.vec<float>(), semantics = r.vec<float>();
+  const size_t n = log_radii.size();
+  if (means.size() != 3 * n || colors.size() != 3 * n || opacity.size() != n ||
+      semantics.size() != size_t(D) * n)
+    r.fail("map buffers of different lengths");
+  GaussianMap map(D);
+  map.resize(n);
+  std::copy(means.begin(), means.end(), map.means());
+  std::copy(log_radii.begin(), log_radii.end(), map.log_radii());
+  std::copy(colors.begin(), colors.end(), map.colors());
+  std::copy(opacity.begin(), opacity.end(), map.opacity_logits());
+  std::copy(semantics.begin(), semantics.end(), map.semantics());
+  return map;
+}
+
+// The keyframe list into `keyframes`, each image checked against its intrinsics.
+void read_keyframes(Reader& r, slam::KeyframeStore& keyframes) {
+  const uint64_t kf_count = r.pod<uint64_t>();
+  if (kf_count > (uint64_t(1) << 24)) r.fail("keyframe count");
+  // A keyframe holds at least its index, pose, intrinsics and three block lengths.
+  r.require(kf_count, sizeof(int32_t) + sizeof(double) * 16 + sizeof(Intrinsics) + 3 * sizeof(uint64_t),
+            "the keyframe list");
+  for (uint64_t i = 0; i < kf_count; ++i) {
+    slam::Keyframe k;
+    k.index = r.pod<int32_t>();
+    k.world_to_camera = r.mat();
+    k.intrinsics = r.pod<Intrinsics>();
+    k.color = r.vec<uint8_t>();
+    k.depth = r.vec<float>();
+    k.labels = r.vec<int32_t>();
+    const size_t px = size_t(k.intrinsics.width) * k.intrinsics.height;
+    if (k.color.size() != 3 * px || k.depth.size() != px || (!k.labels.empty() && k.labels.size() != px))
+      r.fail("keyframe image sizes");
+    keyframes.add(std::move(k));
+  }
+}
+
 }  // namespace
 
 void SlamSystem::save_checkpoint(const std::string& path) const {
@@ -230,33 +270,11 @@ void SlamSystem::load_checkpoint(const std::string& path) {
   if (D != s.map.semantic_dims())
     throw Error(path + ": the checkpoint's map has " + std::to_string(D) +
                 " semantic channels, this run " + std::to_string(s.map.semantic_dims()));
-  auto means = r.vec<float>(), log_radii = r.vec<float>(), colors = r.vec<float>(),
-       opacity = r.vec<float>(), semantics = r.vec<float>();
-  const size_t n = log_radii.size();
-  if (means.size() != 3 * n || colors.size() != 3 * n || opacity.size() != n ||
-      semantics.size() != size_t(D) * n)
-    r.fail("map buffers of different lengths");
-  const uint64_t kf_count = r.pod<uint64_t>();
-  if (kf_count > (uint64_t(1) << 24)) r.fail("keyframe count");
-  // A keyframe holds at least its index, pose, intrinsics and three block lengths.
-  r.require(kf_count, sizeof(int32_t) + sizeof(double) * 16 + sizeof(Intrinsics) + 3 * sizeof(uint64_t),
-            "the keyframe list");
+  GaussianMap map = read_map(r, D);
   // Into a store of their own (spilling past the budget as they come), which replaces the
   // current keyframes only once the whole file has been read.
   slam::KeyframeStore keyframes = s.keyframes.staging();
-  for (uint64_t i = 0; i < kf_count; ++i) {
-    slam::Keyframe k;
-    k.index = r.pod<int32_t>();
-    k.world_to_camera = r.mat();
-    k.intrinsics = r.pod<Intrinsics>();
-    k.color = r.vec<uint8_t>();
-    k.depth = r.vec<float>();
-    k.labels = r.vec<int32_t>();
-    const size_t px = size_t(k.intrinsics.width) * k.intrinsics.height;
-    if (k.color.size() != 3 * px || k.depth.size() != px || (!k.labels.empty() && k.labels.size() != px))
-      r.fail("keyframe image sizes");
-    keyframes.add(std::move(k));
-  }
+  read_keyframes(r, keyframes);
   const bool has_semantics = r.pod<uint8_t>() != 0;
   if (has_semantics != bool(s.semantics))
     throw Error(path + ": the checkpoint was written " + (has_semantics ? "with" : "without") +
@@ -280,13 +298,7 @@ void SlamSystem::load_checkpoint(const std::string& path) {
   s.scene_radius = scene_radius;
   s.last_loss_per_pixel = last_loss;
   s.trajectory = std::move(trajectory);
-  s.map = GaussianMap(D);
-  s.map.resize(n);
-  std::copy(means.begin(), means.end(), s.map.means());
-  std::copy(log_radii.begin(), log_radii.end(), s.map.log_radii());
-  std::copy(colors.begin(), colors.end(), s.map.colors());
-  std::copy(opacity.begin(), opacity.end(), s.map.opacity_logits());
-  std::copy(semantics.begin(), semantics.end(), s.map.semantics());
+  s.map = std::move(map);
   s.keyframes.take_over(std::move(keyframes));
   s.last_frame.reset();  // map_step() needs a newly tracked frame after a restore
   s.last_frame_is_keyframe = false;

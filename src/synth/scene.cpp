@@ -1,6 +1,7 @@
 #include "synth/scene.h"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 
@@ -307,26 +308,14 @@ struct PendingObject {
   double footprint = 0;  // for placing big things first
 };
 
-}  // namespace
+// The objects of every class, by where they go.
+struct PendingObjects {
+  std::vector<PendingObject> architecture, tall, low, flat, ceiling, wall, small;
+};
 
-SceneLayout build_scene(const std::vector<ClassInfo>& classes, uint64_t seed) {
-  std::vector<ClassInfo> drawn;
-  for (const auto& c : classes)
-    if (c.id != 0) drawn.push_back(c);
-  if (drawn.empty()) throw Error("synthetic scene: the class list has no class besides void");
-
-  SeededRandom rng(hash_mix(seed, 0x5CE7E));
-  SceneLayout layout;
-  // Bigger lists get bigger rooms (within Replica-like sizes) so that everything fits.
-  const double crowd = std::clamp(static_cast<double>(drawn.size()) / 700.0, 0.0, 0.8);
-  Room& room = layout.room;
-  room.size_x = 5.0 + 3.0 * rng.uniform(crowd, 1.0);
-  room.size_y = 4.0 + 2.0 * rng.uniform(crowd, 1.0);
-  room.height = rng.uniform(2.6, 3.0);
-
-  // Room surfaces take the classes named wall, floor and ceiling; a list without them lends
-  // its first unused classes so that every surface still carries a real class.
-  std::vector<bool> used(drawn.size(), false);
+// Room surfaces take the classes named wall, floor and ceiling; a list without them lends its
+// first unused classes so that every surface still carries a real class. Marks them used.
+std::array<int, 3> surface_classes(const std::vector<ClassInfo>& drawn, std::vector<bool>& used) {
   const auto named = [&](const char* name) {
     for (size_t i = 0; i < drawn.size(); ++i)
       if (!used[i] && lower(drawn[i].name) == name) {
@@ -335,7 +324,7 @@ SceneLayout build_scene(const std::vector<ClassInfo>& classes, uint64_t seed) {
       }
     return -1;
   };
-  int surface_class[3] = {named("wall"), named("floor"), named("ceiling")};
+  std::array<int, 3> surface_class = {named("wall"), named("floor"), named("ceiling")};
   for (int& id : surface_class) {
     if (id >= 0) continue;
     id = drawn.front().id;
@@ -346,10 +335,14 @@ SceneLayout build_scene(const std::vector<ClassInfo>& classes, uint64_t seed) {
         break;
       }
   }
-  add_room_surfaces(room, surface_class[0], surface_class[1], surface_class[2], rng, layout.primitives);
+  return surface_class;
+}
 
-  // Models for every other class, sorted by where they go.
-  std::vector<PendingObject> architecture, tall, low, flat, ceiling, wall, small;
+// Models for every class not used yet, sorted by where they go, the biggest first in each group
+// (ceiling and small objects get their models when placed).
+PendingObjects pending_objects(const std::vector<ClassInfo>& drawn, const std::vector<bool>& used,
+                               const Room& room, SeededRandom& rng) {
+  PendingObjects g;
   for (size_t i = 0; i < drawn.size(); ++i) {
     if (used[i]) continue;
     PendingObject o{drawn[i], classify_class_name(drawn[i].name), {}, 0};
@@ -359,44 +352,48 @@ SceneLayout build_scene(const std::vector<ClassInfo>& classes, uint64_t seed) {
         const Aabb b = model_bounds(o.model);
         o.footprint = b.hi.x() - b.lo.x();
         // Doors, windows and curtains shape the room: they go first, before the furniture.
-        (b.hi.z() - b.lo.z() > 0.7 ? architecture : wall).push_back(std::move(o));
+        (b.hi.z() - b.lo.z() > 0.7 ? g.architecture : g.wall).push_back(std::move(o));
         break;
       }
-      case ObjectKind::Ceiling: ceiling.push_back(std::move(o)); break;
-      case ObjectKind::Small: small.push_back(std::move(o)); break;
+      case ObjectKind::Ceiling: g.ceiling.push_back(std::move(o)); break;
+      case ObjectKind::Small: g.small.push_back(std::move(o)); break;
       default: {
         o.model = floor_object_model(o.cls.name, o.kind, room.height, rng, random_materials(rng, 0.05, 0.3));
         const Aabb b = model_bounds(o.model);
         o.footprint = (b.hi.x() - b.lo.x()) * (b.hi.y() - b.lo.y());
-        (o.kind == ObjectKind::TallFurniture ? tall : o.kind == ObjectKind::LowFurniture ? low : flat)
+        (o.kind == ObjectKind::TallFurniture ? g.tall : o.kind == ObjectKind::LowFurniture ? g.low : g.flat)
             .push_back(std::move(o));
       }
     }
   }
-  const auto biggest_first = [](std::vector<PendingObject>& v) {
-    std::stable_sort(v.begin(), v.end(), [](const PendingObject& a, const PendingObject& b) {
+  for (auto* v : {&g.architecture, &g.tall, &g.low, &g.flat, &g.wall})
+    std::stable_sort(v->begin(), v->end(), [](const PendingObject& a, const PendingObject& b) {
       return a.footprint > b.footprint;
     });
-  };
-  for (auto* v : {&architecture, &tall, &low, &flat, &wall}) biggest_first(*v);
+  return g;
+}
 
-  // Many pieces of furniture in one room: shrink them all alike so that about a third of the
-  // floor stays free.
-  const double floor_area = room.size_x * room.size_y;
+// Many pieces of furniture in one room: the scale that shrinks them all alike so that about a
+// third of the floor stays free.
+double furniture_scale(const Room& room, const PendingObjects& g) {
   double furniture_area = 0;
-  for (const auto* v : {&tall, &low, &flat})
+  for (const auto* v : {&g.tall, &g.low, &g.flat})
     for (const auto& o : *v) furniture_area += o.footprint;
-  const double furniture_scale =
-      std::clamp(std::sqrt(0.4 * floor_area / std::max(furniture_area, 1e-9)), 0.45, 1.0);
+  const double floor_area = room.size_x * room.size_y;
+  return std::clamp(std::sqrt(0.4 * floor_area / std::max(furniture_area, 1e-9)), 0.45, 1.0);
+}
 
-  Placer placer(room, rng, layout.primitives);
+// Architecture, furniture (shrunk up to three times when it does not fit), ceiling and wall
+// objects, in that order; what found no room is added to the small objects.
+void place_large_objects(PendingObjects& g, const Room& room, Placer& placer, SeededRandom& rng) {
   std::vector<PendingObject> homeless;  // furniture that found no room: placed as small objects
-  for (auto& o : architecture)
+  for (auto& o : g.architecture)
     if (!placer.place_on_wall(o.model, o.cls.id)) homeless.push_back(o);
-  for (auto* group : {&tall, &low, &flat}) {
+  const double scale = furniture_scale(room, g);
+  for (auto* group : {&g.tall, &g.low, &g.flat}) {
     for (auto& o : *group) {
       bool placed = false;
-      double f = furniture_scale;
+      double f = scale;
       for (int shrink = 0; shrink < 3 && !placed; ++shrink, f *= 0.75) {
         ObjectModel m = o.model;
         scale_model(m, f);
@@ -410,22 +407,26 @@ SceneLayout build_scene(const std::vector<ClassInfo>& classes, uint64_t seed) {
     }
   }
   const double max_drop = room.height - Clearance::keep_out_high - 0.02;
-  for (auto& o : ceiling) {
+  for (auto& o : g.ceiling) {
     const bool along_y = rng.chance(0.5);
     const ObjectModel m = ceiling_object_model(o.cls.name, max_drop, along_y ? room.size_y : room.size_x,
                                                rng, random_materials(rng, 0.03, 0.2));
     if (!placer.place_on_ceiling(m, along_y, o.cls.id)) homeless.push_back(o);
   }
-  for (auto& o : wall)
+  for (auto& o : g.wall)
     if (!placer.place_on_wall(o.model, o.cls.id)) homeless.push_back(o);
+  for (auto& o : homeless) g.small.push_back(o);
+}
 
-  // Small objects: about half on furniture and shelves, half on the floor (the floor stops
-  // short of the keep-out height). Sizes shrink when the list is long.
-  for (auto& o : homeless) small.push_back(o);
+// Small objects: about half on furniture and shelves, half on the floor (the floor stops short
+// of the keep-out height). Sizes shrink when the list is long.
+void place_small_objects(const std::vector<PendingObject>& small, const Room& room, Placer& placer,
+                         SeededRandom& rng) {
   const SupportArea floor_support{0.05, 0.05, room.size_x - 0.05, room.size_y - 0.05, 0, 0.8};
   std::vector<SupportArea> furniture_supports = placer.supports();
   double support_area = 0;
   for (const auto& s : furniture_supports) support_area += s.area();
+  const double floor_area = room.size_x * room.size_y;
   const double capacity = 0.3 * floor_area + 0.6 * support_area;
   const double demand = 0.035 * static_cast<double>(small.size());
   const double size_scale = std::clamp(std::sqrt(capacity / std::max(demand, 1e-9)), 0.35, 1.0);
@@ -449,6 +450,34 @@ SceneLayout build_scene(const std::vector<ClassInfo>& classes, uint64_t seed) {
                                           rng.uniform(0.1, room.size_y - 0.1), 0}), o.cls.id);
     }
   }
+}
+
+}  // namespace
+
+// The random draws happen in this order (room, surfaces, models, placement); the same seed
+// and class list give the same scene.
+SceneLayout build_scene(const std::vector<ClassInfo>& classes, uint64_t seed) {
+  std::vector<ClassInfo> drawn;
+  for (const auto& c : classes)
+    if (c.id != 0) drawn.push_back(c);
+  if (drawn.empty()) throw Error("synthetic scene: the class list has no class besides void");
+
+  SeededRandom rng(hash_mix(seed, 0x5CE7E));
+  SceneLayout layout;
+  // Bigger lists get bigger rooms (within Replica-like sizes) so that everything fits.
+  const double crowd = std::clamp(static_cast<double>(drawn.size()) / 700.0, 0.0, 0.8);
+  Room& room = layout.room;
+  room.size_x = 5.0 + 3.0 * rng.uniform(crowd, 1.0);
+  room.size_y = 4.0 + 2.0 * rng.uniform(crowd, 1.0);
+  room.height = rng.uniform(2.6, 3.0);
+
+  std::vector<bool> used(drawn.size(), false);
+  const std::array<int, 3> surface = surface_classes(drawn, used);
+  add_room_surfaces(room, surface[0], surface[1], surface[2], rng, layout.primitives);
+  PendingObjects pending = pending_objects(drawn, used, room, rng);
+  Placer placer(room, rng, layout.primitives);
+  place_large_objects(pending, room, placer, rng);
+  place_small_objects(pending.small, room, placer, rng);
   return layout;
 }
 

@@ -15,6 +15,9 @@
 
 namespace hierslam::cpu {
 
+// One function of ~105 lines on purpose: this is the reference path (double and float) that
+// shaders/blend_backward.comp is read against, stage for stage: the tile loop, the pixel walk
+// back from final T and the per-key sums appear in the same order in both.
 template <typename S>
 void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const TileBins& bins,
                     const CameraParams<S>& cam, bool semantics_rendered, const Image<S>& final_T,

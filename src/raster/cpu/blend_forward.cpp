@@ -13,6 +13,8 @@
 
 namespace hierslam::cpu {
 
+// One function of ~90 lines on purpose: the reference path that shaders/blend_forward.comp is
+// read against, in the same order (tile, pixel, key, footprint test, accumulation).
 template <typename S>
 void blend_forward(const GaussianView<S>& g, const Projected<S>& proj, const TileBins& bins,
                    const CameraParams<S>& cam, bool render_semantics, ForwardImages<S>& out,

@@ -299,6 +299,9 @@ inline void load_padded(const float* src, size_t avail, int D, int SB, vf* block
 
 /// The forward blend with the semantic block count fixed at compile time (kSB = 0: no
 /// semantics; kSB > 0: the embedding and its accumulation stay in registers) or not (-1).
+// One function of ~115 lines on purpose: it is the innermost loop of every render, and its
+// row state (transmittance, accumulators, the staged key) must stay in vector registers across
+// the key loop; the per-key set-up is already a helper (key_gaussian).
 template <int kSB>
 inline void blend_forward_impl(const GaussianView<float>& g, const Projected<float>& proj,
                                const TileBins& bins, const CameraParams<float>& cam, int D,
@@ -433,6 +436,10 @@ inline void blend_forward_rows(const GaussianView<float>& g, const Projected<flo
 
 /// The backward blend; kSB as in blend_forward_impl (here: blocks of the channels with a
 /// gradient).
+// One function of ~190 lines on purpose: a split of its key loop into helpers for the
+// transmittance walk, the suffix sums and the adjoint was measured 5-20 % slower (the row
+// vectors spilled to memory between the calls), and this loop is half of a mapping iteration.
+// The adjoint's rules are written beside each step; vjp.h holds the per-Gaussian ones.
 template <int kSB>
 inline void blend_backward_impl(const GaussianView<float>& g, const Projected<float>& proj,
                                 const TileBins& bins, const CameraParams<float>& cam, int DS,

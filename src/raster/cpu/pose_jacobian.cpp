@@ -66,6 +66,9 @@ inline int next_multiple(int x, int stride) { return (x + stride - 1) / stride *
 
 }  // namespace
 
+// One function of ~90 lines on purpose: the reference that shaders/pose_jacobian.comp is read
+// against (tile, pixel, key in the same order); the per-Gaussian tangents are
+// gaussian_pose_tangents (shaders/pose_tangents.comp).
 template <typename S>
 void pose_jacobian(const GaussianView<S>& g, const Projected<S>& proj, const TileBins& bins,
                    const CameraParams<S>& cam, const Image<int32_t>& last_index, int stride,

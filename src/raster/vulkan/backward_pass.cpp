@@ -149,7 +149,13 @@ void BackwardPass::record_blend(Batch& b, VulkanState& s, const DeviceGradInput&
     bp.pass = pass;
     bp.last_pass = pass + 1 == passes;
     b.dispatch(blend,
-               {{"tile_ranges", &s.tile_ranges}, {"slots", &s.slots}, {"slot_owner", &s.slot_owner}, {"mean2d", &s.mean2d}, {"conic", &s.conic}, {"opacity", &s.opacity}, {"p_cam", &s.p_cam}, {"colors", &s.map->colors}, {"semantics", &s.map->semantics}, {"final_T", &s.final_T}, {"last_index", &s.last_index}, {"grad_color", g_color}, {"grad_depth", g_depth}, {"grad_silhouette", g_silhouette}, {"grad_semantics", g_semantics}, {"sums", &sums_}, {"pixel_state", &pixel_state_}},
+               {{"tile_ranges", &s.tile_ranges}, {"slots", &s.slots},
+                {"slot_owner", &s.slot_owner}, {"mean2d", &s.mean2d}, {"conic", &s.conic},
+                {"opacity", &s.opacity}, {"p_cam", &s.p_cam}, {"colors", &s.map->colors},
+                {"semantics", &s.map->semantics}, {"final_T", &s.final_T},
+                {"last_index", &s.last_index}, {"grad_color", g_color}, {"grad_depth", g_depth},
+                {"grad_silhouette", g_silhouette}, {"grad_semantics", g_semantics},
+                {"sums", &sums_}, {"pixel_state", &pixel_state_}},
                bp, uint32_t(s.tiles_x), uint32_t(s.tiles_y));
   }
 }
@@ -173,7 +179,12 @@ void BackwardPass::record_project(Batch& b, VulkanState& s) {
   pose_partials_.ensure(6 * size_t(partials) * sizeof(float));
   pose_.ensure(6 * sizeof(float));
   b.dispatch(project_,
-             {{"offsets", &s.offsets}, {"sums", &sums_}, {"tiles_touched", &s.tiles_touched}, {"p_cam", &s.p_cam}, {"conic", &s.conic}, {"opacity", &s.opacity}, {"log_radii", &s.map->log_radii}, {"grad_means", &out_means_}, {"grad_log_radii", &out_log_radii_}, {"grad_colors", &out_colors_}, {"grad_opacity_logits", &out_opacity_logits_}, {"grad_semantics", &out_semantics_}, {"pose_partials", &pose_partials_}},
+             {{"offsets", &s.offsets}, {"sums", &sums_}, {"tiles_touched", &s.tiles_touched},
+              {"p_cam", &s.p_cam}, {"conic", &s.conic}, {"opacity", &s.opacity},
+              {"log_radii", &s.map->log_radii}, {"grad_means", &out_means_},
+              {"grad_log_radii", &out_log_radii_}, {"grad_colors", &out_colors_},
+              {"grad_opacity_logits", &out_opacity_logits_}, {"grad_semantics", &out_semantics_},
+              {"pose_partials", &pose_partials_}},
              pp, gx, gy);
   b.dispatch(pose_reduce_, {{"pose_partials", &pose_partials_}, {"pose", &pose_}}, PoseReducePush{partials}, 1);
 }
@@ -239,12 +250,17 @@ PoseJacobian BackwardPass::pose_jacobian(VulkanState& s, int stride) {
   jacobian_.ensure(JW * pixels * sizeof(float));
   Batch& b = batch_;
   const PoseTangentsPush tp{s.camera, uint32_t(N)};
-  b.dispatch_items(*pose_tangents_, {{"tiles_touched", &s.tiles_touched}, {"p_cam", &s.p_cam}, {"conic", &s.conic}, {"log_radii", &s.map->log_radii}, {"tangents", &tangents_}},
+  b.dispatch_items(*pose_tangents_, {{"tiles_touched", &s.tiles_touched}, {"p_cam", &s.p_cam},
+                                     {"conic", &s.conic}, {"log_radii", &s.map->log_radii},
+                                     {"tangents", &tangents_}},
                    tp, N);
   b.fill(jacobian_, 0u, JW * pixels * sizeof(float));  // the pixels the stride skips are 0
   const PoseJacobianPush jp{uint32_t(s.width), uint32_t(s.height), uint32_t(s.tiles_x), uint32_t(stride)};
   b.dispatch(*pose_blend_,
-             {{"tile_ranges", &s.tile_ranges}, {"slots", &s.slots}, {"slot_owner", &s.slot_owner}, {"mean2d", &s.mean2d}, {"conic", &s.conic}, {"opacity", &s.opacity}, {"p_cam", &s.p_cam}, {"colors", &s.map->colors}, {"last_index", &s.last_index}, {"tangents", &tangents_}, {"jacobian", &jacobian_}},
+             {{"tile_ranges", &s.tile_ranges}, {"slots", &s.slots}, {"slot_owner", &s.slot_owner},
+              {"mean2d", &s.mean2d}, {"conic", &s.conic}, {"opacity", &s.opacity},
+              {"p_cam", &s.p_cam}, {"colors", &s.map->colors}, {"last_index", &s.last_index},
+              {"tangents", &tangents_}, {"jacobian", &jacobian_}},
              jp, uint32_t(s.tiles_x), uint32_t(s.tiles_y));
   b.submit_and_wait();
 

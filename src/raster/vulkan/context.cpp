@@ -83,6 +83,86 @@ std::string device_list_text(const std::vector<std::string>& names) {
   return s;
 }
 
+// The device `selector` picks (a device index, or part of its name, any case; empty: the first
+// discrete GPU, else device 0).
+int choose_device(const std::vector<VkPhysicalDeviceProperties>& props, const std::string& selector,
+                  const std::vector<std::string>& names) {
+  if (selector.empty()) {
+    for (size_t i = 0; i < props.size(); ++i)
+      if (props[i].deviceType == VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU) return int(i);
+    return 0;
+  }
+  if (is_index(selector)) {
+    const unsigned long idx = std::strtoul(selector.c_str(), nullptr, 10);
+    if (idx >= props.size())
+      throw Error("vulkan: device index " + selector + " is out of range; devices found:" +
+                  device_list_text(names));
+    return int(idx);
+  }
+  const std::string want = lower(selector);
+  for (size_t i = 0; i < props.size(); ++i)
+    if (lower(props[i].deviceName).find(want) != std::string::npos) return int(i);
+  throw Error("vulkan: no device name contains '" + selector + "'; devices found:" + device_list_text(names));
+}
+
+// Whether the device can atomicAdd floats in storage buffers (VK_EXT_shader_atomic_float).
+bool has_float_atomic_add(VkPhysicalDevice pd) {
+  uint32_t n_ext = 0;
+  vkEnumerateDeviceExtensionProperties(pd, nullptr, &n_ext, nullptr);
+  std::vector<VkExtensionProperties> exts(n_ext);
+  vkEnumerateDeviceExtensionProperties(pd, nullptr, &n_ext, exts.data());
+  const bool has_ext = std::any_of(exts.begin(), exts.end(), [](const VkExtensionProperties& e) {
+    return std::strcmp(e.extensionName, VK_EXT_SHADER_ATOMIC_FLOAT_EXTENSION_NAME) == 0;
+  });
+  if (!has_ext) return false;
+  VkPhysicalDeviceShaderAtomicFloatFeaturesEXT atomic_float{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_ATOMIC_FLOAT_FEATURES_EXT};
+  VkPhysicalDeviceFeatures2 f2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+  f2.pNext = &atomic_float;
+  vkGetPhysicalDeviceFeatures2(pd, &f2);
+  return atomic_float.shaderBufferFloat32AtomicAdd;
+}
+
+// A queue family with compute, preferring the graphics family's.
+uint32_t compute_queue_family(VkPhysicalDevice pd, const char* device_name) {
+  uint32_t n_fam = 0;
+  vkGetPhysicalDeviceQueueFamilyProperties(pd, &n_fam, nullptr);
+  std::vector<VkQueueFamilyProperties> fams(n_fam);
+  vkGetPhysicalDeviceQueueFamilyProperties(pd, &n_fam, fams.data());
+  for (uint32_t i = 0; i < n_fam; ++i)
+    if ((fams[i].queueFlags & VK_QUEUE_COMPUTE_BIT) && (fams[i].queueFlags & VK_QUEUE_GRAPHICS_BIT)) return i;
+  for (uint32_t i = 0; i < n_fam; ++i)
+    if (fams[i].queueFlags & VK_QUEUE_COMPUTE_BIT) return i;
+  throw Error(std::string("vulkan: device '") + device_name + "' has no compute queue");
+}
+
+// The logical device with one queue of `family`, and float atomics enabled when asked (only
+// that feature).
+VkDevice create_device(VkPhysicalDevice pd, uint32_t family, bool float_add, const char* device_name) {
+  const float priority = 1.f;
+  VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+  qci.queueFamilyIndex = family;
+  qci.queueCount = 1;
+  qci.pQueuePriorities = &priority;
+  VkPhysicalDeviceShaderAtomicFloatFeaturesEXT enable_float{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_ATOMIC_FLOAT_FEATURES_EXT};
+  enable_float.shaderBufferFloat32AtomicAdd = VK_TRUE;
+  VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+  dci.queueCreateInfoCount = 1;
+  dci.pQueueCreateInfos = &qci;
+  const char* ext_names[] = {VK_EXT_SHADER_ATOMIC_FLOAT_EXTENSION_NAME};
+  if (float_add) {
+    dci.pNext = &enable_float;
+    dci.enabledExtensionCount = 1;
+    dci.ppEnabledExtensionNames = ext_names;
+  }
+  VkDevice device = VK_NULL_HANDLE;
+  const VkResult r = vkCreateDevice(pd, &dci, nullptr, &device);
+  if (r != VK_SUCCESS)
+    throw Error(std::string("vulkan: creating the device '") + device_name + "' failed: " + result_name(r));
+  return device;
+}
+
 }  // namespace
 
 std::vector<std::string> list_devices(std::string* why) {
@@ -111,27 +191,9 @@ std::shared_ptr<Context> Context::create(const std::string& selector_arg) {
   const auto names = list_devices();
   if (devices.empty()) throw Error("vulkan: no Vulkan device found (is a driver such as mesa-vulkan-drivers installed?)");
 
-  int chosen = -1;
   std::vector<VkPhysicalDeviceProperties> props(devices.size());
   for (size_t i = 0; i < devices.size(); ++i) vkGetPhysicalDeviceProperties(devices[i], &props[i]);
-  if (selector.empty()) {
-    for (size_t i = 0; i < devices.size() && chosen < 0; ++i)
-      if (props[i].deviceType == VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU) chosen = int(i);
-    if (chosen < 0) chosen = 0;
-  } else if (is_index(selector)) {
-    const unsigned long idx = std::strtoul(selector.c_str(), nullptr, 10);
-    if (idx >= devices.size())
-      throw Error("vulkan: device index " + selector + " is out of range; devices found:" +
-                  device_list_text(names));
-    chosen = int(idx);
-  } else {
-    const std::string want = lower(selector);
-    for (size_t i = 0; i < devices.size() && chosen < 0; ++i)
-      if (lower(props[i].deviceName).find(want) != std::string::npos) chosen = int(i);
-    if (chosen < 0)
-      throw Error("vulkan: no device name contains '" + selector + "'; devices found:" +
-                  device_list_text(names));
-  }
+  const int chosen = choose_device(props, selector, names);
   VkPhysicalDevice pd = devices[size_t(chosen)];
   const VkPhysicalDeviceProperties& p = props[size_t(chosen)];
   if (p.apiVersion < VK_API_VERSION_1_1)
@@ -167,62 +229,18 @@ std::shared_ptr<Context> Context::create(const std::string& selector_arg) {
 
   // Float atomics: enabled where the device has them (the backward blend then adds gradients
   // with atomicAdd; elsewhere its compare-and-swap variant runs).
-  uint32_t n_ext = 0;
-  vkEnumerateDeviceExtensionProperties(pd, nullptr, &n_ext, nullptr);
-  std::vector<VkExtensionProperties> exts(n_ext);
-  vkEnumerateDeviceExtensionProperties(pd, nullptr, &n_ext, exts.data());
-  const bool has_atomic_float_ext = std::any_of(exts.begin(), exts.end(), [](const VkExtensionProperties& e) {
-    return std::strcmp(e.extensionName, VK_EXT_SHADER_ATOMIC_FLOAT_EXTENSION_NAME) == 0;
-  });
-  VkPhysicalDeviceShaderAtomicFloatFeaturesEXT atomic_float{
-      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_ATOMIC_FLOAT_FEATURES_EXT};
-  if (has_atomic_float_ext) {
-    VkPhysicalDeviceFeatures2 f2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
-    f2.pNext = &atomic_float;
-    vkGetPhysicalDeviceFeatures2(pd, &f2);
-  }
-  // Only the feature we use is enabled.
-  const bool float_add = has_atomic_float_ext && atomic_float.shaderBufferFloat32AtomicAdd;
+  const bool float_add = has_float_atomic_add(pd);
   info.float_atomic_add = float_add && !env::flag("HIERSLAM_VULKAN_NO_FLOAT_ATOMICS");
   info.force_staging = env::flag("HIERSLAM_VULKAN_FORCE_STAGING");
+  const uint32_t family = compute_queue_family(pd, p.deviceName);
+  ctx->queue_family_ = family;
 
-  uint32_t n_fam = 0;
-  vkGetPhysicalDeviceQueueFamilyProperties(pd, &n_fam, nullptr);
-  std::vector<VkQueueFamilyProperties> fams(n_fam);
-  vkGetPhysicalDeviceQueueFamilyProperties(pd, &n_fam, fams.data());
-  int family = -1;
-  for (uint32_t i = 0; i < n_fam && family < 0; ++i)  // prefer a compute queue of the graphics family
-    if ((fams[i].queueFlags & VK_QUEUE_COMPUTE_BIT) && (fams[i].queueFlags & VK_QUEUE_GRAPHICS_BIT)) family = int(i);
-  for (uint32_t i = 0; i < n_fam && family < 0; ++i)
-    if (fams[i].queueFlags & VK_QUEUE_COMPUTE_BIT) family = int(i);
-  if (family < 0) throw Error(std::string("vulkan: device '") + p.deviceName + "' has no compute queue");
-  ctx->queue_family_ = uint32_t(family);
-
-  const float priority = 1.f;
-  VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
-  qci.queueFamilyIndex = uint32_t(family);
-  qci.queueCount = 1;
-  qci.pQueuePriorities = &priority;
-  VkPhysicalDeviceShaderAtomicFloatFeaturesEXT enable_float{
-      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_ATOMIC_FLOAT_FEATURES_EXT};
-  enable_float.shaderBufferFloat32AtomicAdd = VK_TRUE;
-  VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
-  dci.queueCreateInfoCount = 1;
-  dci.pQueueCreateInfos = &qci;
-  const char* ext_names[] = {VK_EXT_SHADER_ATOMIC_FLOAT_EXTENSION_NAME};
-  if (float_add) {
-    dci.pNext = &enable_float;
-    dci.enabledExtensionCount = 1;
-    dci.ppEnabledExtensionNames = ext_names;
-  }
-  const VkResult r = vkCreateDevice(pd, &dci, nullptr, &ctx->device_);
-  if (r != VK_SUCCESS)
-    throw Error(std::string("vulkan: creating the device '") + p.deviceName + "' failed: " + result_name(r));
-  vkGetDeviceQueue(ctx->device_, uint32_t(family), 0, &ctx->queue_);
+  ctx->device_ = create_device(pd, family, float_add, p.deviceName);
+  vkGetDeviceQueue(ctx->device_, family, 0, &ctx->queue_);
 
   VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
   pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-  pci.queueFamilyIndex = uint32_t(family);
+  pci.queueFamilyIndex = family;
   check(vkCreateCommandPool(ctx->device_, &pci, nullptr, &ctx->pool_), "vkCreateCommandPool");
   VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
   check(vkCreateFence(ctx->device_, &fci, nullptr, &ctx->fence_), "vkCreateFence");

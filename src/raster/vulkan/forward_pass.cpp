@@ -122,7 +122,11 @@ void ForwardPass::record_project(VulkanState& s) {
   s.counters.ensure_of<uint32_t>(4);
   batch_.fill(s.counters, 0, 4 * sizeof(uint32_t));
   batch_.dispatch_items(project_,
-                        {{"means", &map.means}, {"log_radii", &map.log_radii}, {"opacity_logits", &map.opacity_logits}, {"p_cam", &s.p_cam}, {"mean2d", &s.mean2d}, {"cov2d", &s.cov2d}, {"conic", &s.conic}, {"opacity", &s.opacity}, {"pixel_box", &s.pixel_box}, {"tiles_touched", &s.tiles_touched}, {"counters", &s.counters}},
+                        {{"means", &map.means}, {"log_radii", &map.log_radii},
+                         {"opacity_logits", &map.opacity_logits}, {"p_cam", &s.p_cam},
+                         {"mean2d", &s.mean2d}, {"cov2d", &s.cov2d}, {"conic", &s.conic},
+                         {"opacity", &s.opacity}, {"pixel_box", &s.pixel_box},
+                         {"tiles_touched", &s.tiles_touched}, {"counters", &s.counters}},
                         ProjectPush{s.camera, uint32_t(N)}, N);
 }
 
@@ -161,7 +165,9 @@ void ForwardPass::record_keys(VulkanState& s) {
   s.slots.ensure_of<uint32_t>(K);
   s.slot_owner.ensure_of<uint32_t>(K);
   s.tile_ranges.ensure_of<uint32_t>(2 * s.tiles);
-  batch_.dispatch_items(emit_, {{"tiles_touched", &s.tiles_touched}, {"pixel_box", &s.pixel_box}, {"p_cam", &s.p_cam}, {"offsets", &s.offsets}, {"keys", &s.keys}, {"slots", &s.slots}, {"slot_owner", &s.slot_owner}},
+  batch_.dispatch_items(emit_, {{"tiles_touched", &s.tiles_touched}, {"pixel_box", &s.pixel_box},
+                                {"p_cam", &s.p_cam}, {"offsets", &s.offsets}, {"keys", &s.keys},
+                                {"slots", &s.slots}, {"slot_owner", &s.slot_owner}},
                         EmitKeysPush{uint32_t(N), uint32_t(s.tiles_x)}, N);
   sort_.record(batch_, s.keys, s.slots, uint32_t(K), uint32_t(s.tiles));
   batch_.fill(s.tile_ranges, 0, 2 * s.tiles * sizeof(uint32_t));
@@ -196,7 +202,14 @@ void ForwardPass::blend(VulkanState& s) {
     push.first_window = w0 == 0;
     push.last_window = window >= K || uint64_t(w0) + window >= longest;
     batch_.dispatch(blend_,
-                    {{"tile_ranges", &s.tile_ranges}, {"slots", &s.slots}, {"slot_owner", &s.slot_owner}, {"mean2d", &s.mean2d}, {"conic", &s.conic}, {"opacity", &s.opacity}, {"p_cam", &s.p_cam}, {"colors", &map.colors}, {"semantics", &map.semantics}, {"color_out", &s.color}, {"depth_out", &s.depth}, {"silhouette_out", &s.silhouette}, {"semantics_out", &s.semantics}, {"final_T", &s.final_T}, {"last_index", &s.last_index}, {"tile_pairs", &s.tile_pairs}, {"pixel_box", &s.pixel_box}},
+                    {{"tile_ranges", &s.tile_ranges}, {"slots", &s.slots},
+                     {"slot_owner", &s.slot_owner}, {"mean2d", &s.mean2d}, {"conic", &s.conic},
+                     {"opacity", &s.opacity}, {"p_cam", &s.p_cam}, {"colors", &map.colors},
+                     {"semantics", &map.semantics}, {"color_out", &s.color},
+                     {"depth_out", &s.depth}, {"silhouette_out", &s.silhouette},
+                     {"semantics_out", &s.semantics}, {"final_T", &s.final_T},
+                     {"last_index", &s.last_index}, {"tile_pairs", &s.tile_pairs},
+                     {"pixel_box", &s.pixel_box}},
                     push, uint32_t(s.tiles_x), uint32_t(s.tiles_y));
     if (push.last_window) break;
   }

@@ -34,7 +34,8 @@ void RadixSort::record(Batch& batch, Buffer& keys, Buffer& values, uint32_t coun
     const RadixSortPush push{count, blocks, p < 8 ? 0u : 1u, 4u * uint32_t(p < 8 ? p : p - 8)};
     batch.dispatch_items(histogram_, {{"keys", src_k}, {"hist", &hist_}}, push, uint64_t(blocks) * 256);
     scan_.record(batch, hist_, hist_, blocks * 16, blocks * 16);
-    batch.dispatch_items(scatter_, {{"keys_in", src_k}, {"values_in", src_v}, {"keys_out", dst_k}, {"values_out", dst_v}, {"hist", &hist_}}, push, uint64_t(blocks) * 256);
+    batch.dispatch_items(scatter_, {{"keys_in", src_k}, {"values_in", src_v}, {"keys_out", dst_k},
+                                    {"values_out", dst_v}, {"hist", &hist_}}, push, uint64_t(blocks) * 256);
     std::swap(src_k, dst_k);
     std::swap(src_v, dst_v);
   }

@@ -18,7 +18,8 @@ uint32_t Compaction::select(const Buffer& means, const Buffer& log_radii, const 
   offsets_.ensure(size_t(count + 1) * 4);
   Batch b(ctx_);
   const PruneFlagsPush push{count, max_opacity_logit, max_log_radius};
-  b.dispatch_items(flags_, {{"means", &means}, {"log_radii", &log_radii}, {"opacity_logits", &opacity_logits}, {"keep", &keep_}}, push, count);
+  b.dispatch_items(flags_, {{"means", &means}, {"log_radii", &log_radii},
+                            {"opacity_logits", &opacity_logits}, {"keep", &keep_}}, push, count);
   scan_.record(b, keep_, offsets_, count, count + 1);
   b.submit_and_wait();
   offsets_.download(&kept_, 4, size_t(count) * 4);  // offsets[count] = survivors
@@ -40,7 +41,8 @@ void Compaction::record(Batch& b, Buffer& buffer, uint32_t stride) {
     throw Error("vulkan prune: '" + buffer.name() + "' holds more than 2^32 values");
   scratch_.ensure(values * sizeof(float));
   const CompactPush push{uint32_t(values), stride};
-  b.dispatch_items(compact_, {{"keep", &keep_}, {"offsets", &offsets_}, {"src", &buffer}, {"dst", &scratch_}}, push, values);
+  b.dispatch_items(compact_, {{"keep", &keep_}, {"offsets", &offsets_}, {"src", &buffer},
+                              {"dst", &scratch_}}, push, values);
   b.copy(scratch_, buffer, size_t(kept_) * stride * sizeof(float));
 }
 

@@ -57,7 +57,10 @@ class DevicePoseObjective final : public train::PoseObjective {
     const uint32_t groups = gx * gy;
     partials_.ensure(3 * size_t(groups) * sizeof(float));
     b.dispatch(loss_,
-               {{"color", &s.color}, {"depth", &s.depth}, {"silhouette", &s.silhouette}, {"observed_color", &observed_color_}, {"observed_depth", &observed_depth_}, {"grad_color", &grad_color_}, {"grad_depth", &grad_depth_}, {"partials", &partials_}},
+               {{"color", &s.color}, {"depth", &s.depth}, {"silhouette", &s.silhouette},
+                {"observed_color", &observed_color_}, {"observed_depth", &observed_depth_},
+                {"grad_color", &grad_color_}, {"grad_depth", &grad_depth_},
+                {"partials", &partials_}},
                push_, gx, gy);
     for (uint32_t column = 0; column < 3; ++column) {
       LossReducePush rp{groups, column, column == 0 ? 1.f : 0.f, column == 1 ? 1.f : 0.f,

@@ -84,7 +84,10 @@ void MappingLoss::record(Batch& batch, const Buffer& color, const Buffer& depth,
   fp.depth_grad = depth_mean;
   fp.color_grad = color_mean;
   for (int i = 0; i < kSsimTaps; ++i) fp.window[i] = window_[i];
-  batch.dispatch(forward_, {{"color", &color}, {"depth", &depth}, {"obs_color", &observed_color}, {"obs_depth", &observed_depth}, {"grad_color", &grad_color}, {"grad_depth", &grad_depth}, {"coef", &coef_}, {"partials", &partials_}},
+  batch.dispatch(forward_, {{"color", &color}, {"depth", &depth}, {"obs_color", &observed_color},
+                            {"obs_depth", &observed_depth}, {"grad_color", &grad_color},
+                            {"grad_depth", &grad_depth}, {"coef", &coef_},
+                            {"partials", &partials_}},
                  fp, uint32_t(gx), uint32_t(gy));
 
   if (ssim) {
@@ -94,7 +97,8 @@ void MappingLoss::record(Batch& batch, const Buffer& color, const Buffer& depth,
     bp.l1_grad = color_mean;
     bp.ssim_grad = float(cw * s * inv_values);
     for (int i = 0; i < kSsimTaps; ++i) bp.window[i] = window_[i];
-    batch.dispatch(backward_, {{"color", &color}, {"obs_color", &observed_color}, {"coef", &coef_}, {"grad_color", &grad_color}}, bp, uint32_t(gx), uint32_t(gy));
+    batch.dispatch(backward_, {{"color", &color}, {"obs_color", &observed_color}, {"coef", &coef_},
+                               {"grad_color", &grad_color}}, bp, uint32_t(gx), uint32_t(gy));
   }
 
   LossReducePush rp{};

@@ -235,53 +235,66 @@ void SemanticLoss::record(Batch& batch, const Buffer& semantics, const Buffer& t
   SemanticInterPush ip{uint32_t(P), uint32_t(D), uint32_t(tables_.level_offset.size()), uint32_t(K), pl.inter_groups,
                inter_scale};
   batch.groups_for(inter_, P, gx, gy);
-  batch.dispatch(inter_, {{"semantics", &semantics}, {"targets", &targets}, {"tables", &tables_buf_}, {"grad", &grad_semantics}, {"partials", &loss_partials_}}, ip, gx, gy);
+  batch.dispatch(inter_,
+                 {{"semantics", &semantics}, {"targets", &targets}, {"tables", &tables_buf_},
+                  {"grad", &grad_semantics}, {"partials", &loss_partials_}},
+                 ip, gx, gy);
 
-  if (with_cross) {
-    const uint32_t stride4 = vec4s_ ? vec4s_ : pl.dims4;
-    w4_.ensure(K * stride4 * 4 * sizeof(float));
-    stats_.ensure(P * 2 * sizeof(float));
-    const uint64_t per_slot = K * pl.dims4 * 4 + K;
-    head_partials_.ensure(uint64_t(pl.slots) * per_slot * sizeof(float));
-
-    SemanticPreparePush pp{uint32_t(D), pl.dims4, uint32_t(K), stride4};
-    batch.dispatch_items(prepare_, {{"head", &head}, {"w4", &w4_}}, pp, K * stride4);
-
-    batch.groups_for(*cross_, uint64_t(pl.cross_groups) * kGroup, gx, gy);
-    const std::initializer_list<Binding> cross_buffers = {{"semantics", &semantics}, {"targets", &targets},
-                                                          {"head", &head},           {"w4", &w4_},
-                                                          {"grad", &grad_semantics}, {"stats", &stats_},
-                                                          {"partials", &loss_partials_}};
-    if (vec4s_) {
-      SemanticCrossPush cp{uint32_t(P), uint32_t(D), pl.dims4, uint32_t(K), pl.cross_groups, pl.inter_groups, cross_scale};
-      batch.dispatch(*cross_, cross_buffers, cp, gx, gy);
-    } else {
-      SemanticCrossWidePush cp{uint32_t(P),        uint32_t(D),     pl.dims4,   uint32_t(K),
-                       pl.pb,              pl.cross_groups, pl.inter_groups, cross_scale};
-      batch.dispatch(*cross_, cross_buffers, cp, gx, gy);
-    }
-
-    const std::initializer_list<Binding> head_buffers = {{"semantics", &semantics}, {"targets", &targets},
-                                                         {"head", &head},           {"w4", &w4_},
-                                                         {"stats", &stats_},        {"partials", &head_partials_}};
-    for (uint32_t base = 0; base < pl.chunks; base += pl.slots) {
-      const uint32_t n = std::min(pl.slots, pl.chunks - base), accumulate = base > 0 ? 1u : 0u;
-      if (vec4s_) {
-        SemanticHeadPush hp{uint32_t(P), uint32_t(D), pl.dims4, uint32_t(K), pl.chunk_pixels,
-                    base,        pl.slots,    accumulate, cross_scale};
-        batch.dispatch(*head_, head_buffers, hp, n, pl.class_blocks);
-      } else {
-        SemanticHeadWidePush hp{uint32_t(P), uint32_t(D), pl.dims4,   uint32_t(K), pl.pb, pl.cb2,
-                        pl.nsub,     base,        pl.slots, accumulate,  cross_scale};
-        batch.dispatch(*head_, head_buffers, hp, n, pl.class_blocks);
-      }
-    }
-    SemanticHeadReducePush rp{uint32_t(D), pl.dims4, uint32_t(K), pl.slots};
-    batch.dispatch_items(head_reduce_, {{"partials", &head_partials_}, {"head_grad", &head_grad}}, rp, head_floats);
-  }
+  if (with_cross) record_cross(batch, pl, semantics, targets, head, grad_semantics, head_grad, P, cross_scale);
 
   SemanticValuesPush vp{pl.inter_groups, pl.inter_groups, pl.cross_groups, slot, float(counted)};
   batch.dispatch(values_, {{"partials", &loss_partials_}, {"values", &values}}, vp, 1);
+}
+
+// The cross term's kernels: the padded head (prepare), dL/dh and the loss per pixel (cross),
+// dL/dF in slots of chunks (head, as many dispatches as the slots need) and their sum
+// (head_reduce).
+void SemanticLoss::record_cross(Batch& batch, const Plan& pl, const Buffer& semantics, const Buffer& targets,
+                                const Buffer& head, Buffer& grad_semantics, Buffer& head_grad, uint64_t P,
+                                float cross_scale) {
+  const uint64_t D = uint64_t(tables_.dims), K = uint64_t(tables_.classes);
+  const uint64_t head_floats = K * D + K;
+  uint32_t gx, gy;
+  const uint32_t stride4 = vec4s_ ? vec4s_ : pl.dims4;
+  w4_.ensure(K * stride4 * 4 * sizeof(float));
+  stats_.ensure(P * 2 * sizeof(float));
+  const uint64_t per_slot = K * pl.dims4 * 4 + K;
+  head_partials_.ensure(uint64_t(pl.slots) * per_slot * sizeof(float));
+
+  SemanticPreparePush pp{uint32_t(D), pl.dims4, uint32_t(K), stride4};
+  batch.dispatch_items(prepare_, {{"head", &head}, {"w4", &w4_}}, pp, K * stride4);
+
+  batch.groups_for(*cross_, uint64_t(pl.cross_groups) * kGroup, gx, gy);
+  const std::initializer_list<Binding> cross_buffers = {{"semantics", &semantics}, {"targets", &targets},
+                                                        {"head", &head},           {"w4", &w4_},
+                                                        {"grad", &grad_semantics}, {"stats", &stats_},
+                                                        {"partials", &loss_partials_}};
+  if (vec4s_) {
+    SemanticCrossPush cp{uint32_t(P), uint32_t(D), pl.dims4, uint32_t(K), pl.cross_groups, pl.inter_groups, cross_scale};
+    batch.dispatch(*cross_, cross_buffers, cp, gx, gy);
+  } else {
+    SemanticCrossWidePush cp{uint32_t(P),        uint32_t(D),     pl.dims4,   uint32_t(K),
+                     pl.pb,              pl.cross_groups, pl.inter_groups, cross_scale};
+    batch.dispatch(*cross_, cross_buffers, cp, gx, gy);
+  }
+
+  const std::initializer_list<Binding> head_buffers = {{"semantics", &semantics}, {"targets", &targets},
+                                                       {"head", &head},           {"w4", &w4_},
+                                                       {"stats", &stats_},        {"partials", &head_partials_}};
+  for (uint32_t base = 0; base < pl.chunks; base += pl.slots) {
+    const uint32_t n = std::min(pl.slots, pl.chunks - base), accumulate = base > 0 ? 1u : 0u;
+    if (vec4s_) {
+      SemanticHeadPush hp{uint32_t(P), uint32_t(D), pl.dims4, uint32_t(K), pl.chunk_pixels,
+                  base,        pl.slots,    accumulate, cross_scale};
+      batch.dispatch(*head_, head_buffers, hp, n, pl.class_blocks);
+    } else {
+      SemanticHeadWidePush hp{uint32_t(P), uint32_t(D), pl.dims4,   uint32_t(K), pl.pb, pl.cb2,
+                      pl.nsub,     base,        pl.slots, accumulate,  cross_scale};
+      batch.dispatch(*head_, head_buffers, hp, n, pl.class_blocks);
+    }
+  }
+  SemanticHeadReducePush rp{uint32_t(D), pl.dims4, uint32_t(K), pl.slots};
+  batch.dispatch_items(head_reduce_, {{"partials", &head_partials_}, {"head_grad", &head_grad}}, rp, head_floats);
 }
 
 }  // namespace hierslam::vk

@@ -108,6 +108,8 @@ class SemanticLoss {
 
  private:
   void check_loops(const char* kernel, uint64_t loops, uint64_t pixels) const;
+  void record_cross(Batch& batch, const Plan& pl, const Buffer& semantics, const Buffer& targets,
+                    const Buffer& head, Buffer& grad_semantics, Buffer& head_grad, uint64_t P, float cross_scale);
 
   std::shared_ptr<Context> ctx_;
   SemanticLossTables tables_;
