@@ -10,9 +10,12 @@
 #include <string>
 #include <vector>
 
+#include "semantics/loss_tables.h"
 #include "semantics/semantic_vjp.h"
 
 namespace hierslam::semantics_detail {
+
+using semantics::TreeLossTables;
 
 // Pixels per chunk and chunks per wave: every chunk sums its own pixels in order, the chunks of
 // a wave run in parallel into their own buffers, then are added in chunk order. None of it
@@ -45,23 +48,18 @@ inline void check_inputs(const ClassTree& tree, const LinearHead& head, const Im
 template <typename Real>
 struct LossTables {
   int D = 0, L = 0, K = 0;
-  std::vector<int> code;          // K x L: class k's sibling index per level
-  std::vector<int> offset, size;  // per level: the block of the embedding
+  std::vector<int32_t> code;          // K x L: class k's sibling index per level
+  std::vector<int32_t> offset, size;  // per level: the block of the embedding
   bool cross = false;
   std::vector<Real> W, WT, b;
   Real inter_scale = 0, cross_scale = 0;
 
   LossTables(const ClassTree& tree, const LinearHead& head, SemanticLossWeights weights, long long N)
       : D(tree.dims()), L(tree.num_levels()), K(tree.num_classes()), cross(weights.cross != 0) {
-    code.resize(static_cast<size_t>(K) * L);
-    for (int k = 0; k < K; ++k) {
-      const std::vector<int> c = tree.class_code(k);
-      std::copy(c.begin(), c.end(), code.begin() + static_cast<size_t>(k) * L);
-    }
-    for (int l = 0; l < L; ++l) {
-      offset.push_back(tree.level_offset(l));
-      size.push_back(tree.level_size(l));
-    }
+    TreeLossTables tables = TreeLossTables::of(tree);
+    code = std::move(tables.class_code);
+    offset = std::move(tables.level_offset);
+    size = std::move(tables.level_size);
     if (N > 0) {
       inter_scale = Real(weights.inter / double(N));
       cross_scale = Real(weights.cross / double(N));

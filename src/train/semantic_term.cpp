@@ -7,24 +7,9 @@
 
 namespace hierslam::train {
 
-SemanticLossTables SemanticLossTables::of(const ClassTree& tree) {
-  SemanticLossTables t;
-  t.dims = tree.dims();
-  t.classes = tree.num_classes();
-  for (int l = 0; l < tree.num_levels(); ++l) {
-    t.level_offset.push_back(tree.level_offset(l));
-    t.level_size.push_back(tree.level_size(l));
-  }
-  t.class_code.reserve(size_t(t.classes) * size_t(tree.num_levels()));
-  for (int k = 0; k < t.classes; ++k)
-    for (int c : tree.class_code(k)) t.class_code.push_back(c);
-  return t;
-}
-
 HierarchicalSemanticTerm::HierarchicalSemanticTerm(SemanticTrainer& trainer,
                                                    const std::vector<const ImageI32*>& labels, double weight)
-    : trainer_(trainer), labels_(labels), weight_(weight), tables_(SemanticLossTables::of(trainer.tree())),
-      targets_(labels.size()), counted_(labels.size(), 0), made_(labels.size(), false) {}
+    : trainer_(trainer), labels_(labels), weight_(weight), tables_(SemanticLossTables::of(trainer.tree())) {}
 
 bool HierarchicalSemanticTerm::applies_to(int view) const {
   return view >= 0 && size_t(view) < labels_.size() && labels_[size_t(view)] && !labels_[size_t(view)]->empty();
@@ -35,15 +20,12 @@ double HierarchicalSemanticTerm::host_loss(int iteration, int view, const ImageF
   return trainer_.mapping_iteration(iteration, rendered, *labels_[size_t(view)], weight_, grad).total;
 }
 
-const ImageI32& HierarchicalSemanticTerm::targets(int view, size_t* counted) const {
+ImageI32 HierarchicalSemanticTerm::targets(int view, size_t* counted) const {
   if (!applies_to(view)) throw Error("semantic term: view " + std::to_string(view) + " has no labels");
-  const size_t v = size_t(view);
-  if (!made_[v]) {
-    targets_[v] = semantic_targets(trainer_.tree(), *labels_[v], trainer_.settings().loss, nullptr, &counted_[v]);
-    made_[v] = true;
-  }
-  if (counted) *counted = counted_[v];
-  return targets_[v];
+  size_t n = 0;
+  ImageI32 t = semantic_targets(trainer_.tree(), *labels_[size_t(view)], trainer_.settings().loss, nullptr, &n);
+  if (counted) *counted = n;
+  return t;
 }
 
 SemanticLossWeights HierarchicalSemanticTerm::weights(int iteration) const {

@@ -12,18 +12,13 @@
 #include <hierslam/image.h>
 #include <hierslam/semantics.h>
 
+#include "semantics/loss_tables.h"
+
 namespace hierslam::train {
 
-/// What an optimizer needs of a class tree to compute the hierarchical semantic loss itself.
-struct SemanticLossTables {
-  int dims = 0;                       ///< D
-  int classes = 0;                    ///< K
-  std::vector<int32_t> level_offset;  ///< per level: the first channel of its block
-  std::vector<int32_t> level_size;    ///< per level: the channels of its block
-  std::vector<int32_t> class_code;    ///< K x levels: class k's target within each block
-
-  static SemanticLossTables of(const ClassTree& tree);
-};
+/// What an optimizer needs of a class tree to compute the hierarchical semantic loss itself
+/// (SemanticLossTables::of(tree)): the host kernel's tables.
+using SemanticLossTables = semantics::TreeLossTables;
 
 /// What an optimizer that computed the hierarchical loss hands back.
 struct SemanticTermResult {
@@ -52,8 +47,8 @@ class TreeLossForm {
   virtual ~TreeLossForm() = default;
   virtual const SemanticLossTables& tables() const = 0;
   /// View `view`'s per-pixel class indices (-1 = not counted; semantics.h's semantic_targets)
-  /// and in `counted` how many are counted.
-  virtual const ImageI32& targets(int view, size_t* counted) const = 0;
+  /// and in `counted` how many are counted, made on each call (an optimizer asks once a view).
+  virtual ImageI32 targets(int view, size_t* counted) const = 0;
   /// The weights of iteration `iteration` (the mapping's semantic weight included).
   virtual SemanticLossWeights weights(int iteration) const = 0;
   /// F's parameters, K x D weights (row k = class k) then K biases.
@@ -75,7 +70,7 @@ class HierarchicalSemanticTerm final : public SemanticTerm, public TreeLossForm 
   TreeLossForm* tree_form() override { return this; }
 
   const SemanticLossTables& tables() const override { return tables_; }
-  const ImageI32& targets(int view, size_t* counted) const override;
+  ImageI32 targets(int view, size_t* counted) const override;
   SemanticLossWeights weights(int iteration) const override;
   const float* head() const override;
   double step(int iteration, const SemanticTermResult& result) override;
@@ -85,10 +80,6 @@ class HierarchicalSemanticTerm final : public SemanticTerm, public TreeLossForm 
   std::vector<const ImageI32*> labels_;
   double weight_;
   SemanticLossTables tables_;
-  // The class targets of each view, made on first use.
-  mutable std::vector<ImageI32> targets_;
-  mutable std::vector<size_t> counted_;
-  mutable std::vector<bool> made_;
 };
 
 }  // namespace hierslam::train

@@ -294,7 +294,7 @@ class GivenTreeTerm final : public train::SemanticTerm, public train::TreeLossFo
   double host_loss(int, int, const ImageF&, ImageF*) override { throw Error("the host form was used"); }
   TreeLossForm* tree_form() override { return this; }
   const train::SemanticLossTables& tables() const override { return tables_; }
-  const ImageI32& targets(int, size_t* counted) const override {
+  ImageI32 targets(int, size_t* counted) const override {
     *counted = 1;
     return targets_;
   }

@@ -84,7 +84,7 @@ class DeviceMapOptimizer final : public train::MapOptimizer {
     if (tree_ && setup_.semantic->applies_to(index)) {
       // The view's class targets go up once, as indices into the tree's classes.
       size_t counted = 0;
-      const ImageI32& targets = tree_->targets(index, &counted);
+      const ImageI32 targets = tree_->targets(index, &counted);
       raster::check_image_shape(targets, W, H, 1, what + " semantic targets");
       v->targets.ensure(targets.data.size() * sizeof(int32_t));
       v->targets.upload(targets.data.data(), targets.data.size() * sizeof(int32_t));
