@@ -85,7 +85,11 @@ void print_metrics(const RunMetrics& m) {
   row("peak memory", "peak_rss_mb", "MB", "%.0f");
   row("mIoU", "miou_pct", "%", "%.2f");
   for (size_t l = 0; l < m.miou_levels_pct.size(); ++l)
-    std::printf("  %-26s %12.2f %%\n", ("mIoU level " + std::to_string(l)).c_str(), m.miou_levels_pct[l]);
+    if (l < m.miou_levels_greedy_pct.size())
+      std::printf("  %-26s %12.2f %%   (greedy %.2f %%)\n", ("mIoU level " + std::to_string(l)).c_str(),
+                  m.miou_levels_pct[l], m.miou_levels_greedy_pct[l]);
+    else
+      std::printf("  %-26s %12.2f %%\n", ("mIoU level " + std::to_string(l)).c_str(), m.miou_levels_pct[l]);
   row("semantic storage", "semantic_bytes", "bytes", "%.0f");
 }
 
@@ -103,6 +107,7 @@ int main(int argc, char** argv) {
   args.option("--backend", "NAME", "rasterizer: cpu, vulkan, vulkan:<device> or auto", "cpu");
   args.option("--semantic", "MODE", "none, flat or hier", "none");
   args.option("--tree", "FILE", "class tree for --semantic flat|hier");
+  args.option("--decode", "NAME", "hier: decode each level as the best path or greedy top down (path, greedy)", "path");
   args.option("--resume", "DIR", "continue the interrupted run in DIR (with every setting it saved)");
   args.flag("--overwrite", "clear a non-empty --out folder of an earlier run first");
   args.flag("--quiet", "no progress line");
@@ -175,6 +180,9 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "hierslam_run: warning: --tree %s is ignored without --semantic flat|hier\n",
                    args.get("--tree").c_str());
     }
+    const std::string decode = pick("--decode", "decode", "path");
+    if (decode != "path" && decode != "greedy") args.fail("--decode must be path or greedy, got '" + decode + "'");
+    options.decoder = tree_decoder(decode);
     options.backend = pick("--backend", "backend", "cpu");
     if (options.backend == "auto") {
       // Decide here, so that the log, the metrics and a resumed run name the backend used.
@@ -217,7 +225,7 @@ int main(int argc, char** argv) {
       nlohmann::json saved = {{"dataset", kind}, {"seq", seq}, {"data_root", absolute_path(root)},
                               {"config", absolute_path(config_path)}, {"max_frames", dopts.max_frames},
                               {"stride", dopts.stride}, {"backend", options.backend},
-                              {"semantic", semantic}, {"tree", absolute_path(options.tree_path)}};
+                              {"semantic", semantic}, {"tree", absolute_path(options.tree_path)}, {"decode", decode}};
       std::ofstream(out_dir / "run.json") << saved.dump(2) << "\n";
     }
     const Intrinsics K = dataset->intrinsics();

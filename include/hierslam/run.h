@@ -22,6 +22,10 @@ struct RunOptions {
   /// The class tree (docs/formats.md, "Class-tree file") for flat and hier; its classes must be the
   /// dataset's ids (the dataset must have label images).
   std::string tree_path;
+  /// How hier mode decodes each level from the rendered embedding for the per-level renders and
+  /// miou_levels_pct: the best path (default) or greedy top down (semantics.h, TreeDecoder).
+  /// The greedy figures are reported beside them either way (miou_levels_greedy_pct).
+  TreeDecoder decoder = TreeDecoder::Path;
   /// Called after every frame with its report, the frames done and the total.
   std::function<void(const FrameReport&, size_t done, size_t total)> on_frame;
   /// Called for messages worth a line of the log (failed tracks, checkpoints, evaluation).
@@ -36,6 +40,8 @@ struct RunOptions {
 struct RunMetrics {
   std::map<std::string, double> values;
   std::vector<double> miou_levels_pct;  ///< with semantics: per level, root side first
+  /// Hier mode: the same with the greedy decoder (equal to miou_levels_pct when it decodes).
+  std::vector<double> miou_levels_greedy_pct;
   std::string json;  ///< metrics.json's text
   bool stopped = false;  ///< should_stop ended the run early: no metrics were computed
   size_t frames_done = 0;

@@ -16,7 +16,8 @@
 // A label-image id that the tree does not list (or a negative one) is *unknown*: it is
 // ignored by the losses (not taken as void: an unlisted object is not void) and maps to -1 in
 // the per-level ground-truth images. Void (id 0) is a class like the others when the tree
-// maps it (all shipped trees do), so it is trained and evaluated (REFERENCE 5 includes it);
+// maps it (all shipped trees do), so it is trained and evaluated (as the papers' mIoU does,
+// docs/method.md "Evaluation");
 // SemanticLossOptions::ignore_void leaves it out of the losses instead.
 //
 // Images are hierslam::ImageF / ImageI32, W x H x C interleaved; rendered semantics are
@@ -51,6 +52,24 @@ struct TreeClass {
   std::string name;
   int leaf = 0;
 };
+
+/// How an embedding h becomes one node per level.
+enum class TreeDecoder {
+  /// The most probable root-to-leaf path under the per-level softmaxes the inter-level loss
+  /// trains: argmax over the tree's paths of prod_l softmax(h_l)[code_l]. Every level's
+  /// normaliser is the same for all paths, so this is the path with the largest sum of its
+  /// slots' values, sum_l h_l[code_l]: exact, in one pass up the tree (O(nodes) per pixel).
+  /// Every level's label comes from that one path.
+  Path,
+  /// Top down: level 0 takes the argmax over the top nodes' slots, level l the argmax over the
+  /// slots of the children of the node chosen at level l-1 only. A blend of two objects' codes
+  /// can follow one at one level and the other at the next.
+  Greedy,
+};
+/// The decoder named "path" or "greedy"; throws hierslam::Error naming both otherwise.
+TreeDecoder tree_decoder(const std::string& name);
+/// "path" or "greedy".
+const char* tree_decoder_name(TreeDecoder decoder);
 
 class ClassTree {
  public:
@@ -115,12 +134,10 @@ class ClassTree {
   /// The target of a class id: D floats, per level 1 at the slot of its path's node, else 0.
   /// Throws on an unknown id.
   std::vector<float> encode(int class_id) const;
-  /// Decodes one embedding h (D floats) top down: level 0 takes the argmax over the top
-  /// nodes' slots; level l the argmax over the slots of the children of the node chosen at
-  /// level l-1 only (ties: the lower index). A plain argmax per level could name a slot that
-  /// the chosen parent has no child at, or a child of another parent; restricted, the result
-  /// is always a root-to-leaf path. Writes num_levels() node ids to `nodes_out`.
-  void decode(const float* h, int* nodes_out) const;
+  /// Decodes one embedding h (D floats) to a root-to-leaf path, num_levels() node ids written
+  /// to `nodes_out` (TreeDecoder: the best path, by default, or greedy top down). Ties go to
+  /// the lower index; NaN never wins.
+  void decode(const float* h, int* nodes_out, TreeDecoder decoder = TreeDecoder::Path) const;
   /// The class id of a leaf node id (-1 when it is not a mapped leaf).
   int leaf_class(int node_id) const;
 
@@ -139,6 +156,10 @@ class ClassTree {
   std::vector<int> first_child_;     // per node position (+1 slot at the end for the roots):
   std::vector<int> child_list_;      //   children positions in index order (CSR)
   std::vector<int> leaf_class_;      // per node position: class id, -1
+  std::vector<int> bottom_up_;       // node positions, deepest level first (the path decoder)
+
+  void decode_greedy(const float* h, int* nodes_out) const;
+  void decode_path(const float* h, int* nodes_out) const;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -295,11 +316,12 @@ class SemanticTrainer {
 // ---------------------------------------------------------------------------------------------
 // Prediction and renders
 
-/// Per level, the node id decoded top down (ClassTree::decode) at each pixel of a rendered
+/// Per level, the node id decoded (ClassTree::decode with `decoder`) at each pixel of a rendered
 /// semantic image (W x H x D): num_levels() images W x H x 1. For evaluation compare them
-/// with tree.level_labels(gt, l) using eval's frame_miou / mean_iou (per-level mIoU, REFERENCE
-/// 5); this layer does not depend on eval.
-std::vector<ImageI32> predict_levels(const ClassTree& tree, const ImageF& semantics);
+/// with tree.level_labels(gt, l) using eval's frame_miou / mean_iou (per-level mIoU,
+/// docs/method.md "Evaluation"); this layer does not depend on eval.
+std::vector<ImageI32> predict_levels(const ClassTree& tree, const ImageF& semantics,
+                                     TreeDecoder decoder = TreeDecoder::Path);
 /// The final labels: the class id of argmax_k softmax(F(h)) per pixel (ties: lower index).
 ImageI32 predict_classes(const ClassTree& tree, const LinearHead& head, const ImageF& semantics);
 /// The class id of the decoded leaf per pixel (the flat mode's prediction: its argmax).

@@ -129,7 +129,13 @@ void init_datasets(py::module_& m) {
            "Target codes of class ids (an int or an array of any shape): (..., D) float32, per "
            "level 1 at the slot of the class path's node. Unknown ids raise hierslam.Error.")
       .def("decode",
-           [](const ClassTree& t, const py::handle& h) {
+           [](const ClassTree& t, const py::handle& h, const std::string& decoder_name) {
+             TreeDecoder decoder;
+             try {
+               decoder = tree_decoder(decoder_name);
+             } catch (const Error& e) {
+               throw py::value_error(std::string("Tree.decode: ") + e.what());
+             }
              py::array a = as_array(h, "Tree.decode: h");
              check_float_dtype(a, "Tree.decode: h");
              if (a.ndim() < 1 || a.shape(a.ndim() - 1) != t.dims())
@@ -146,16 +152,18 @@ void init_datasets(py::module_& m) {
                py::gil_scoped_release release;
                std::vector<int> nodes(t.num_levels());
                for (py::ssize_t i = 0; i < n; ++i) {
-                 t.decode(src + i * t.dims(), nodes.data());
+                 t.decode(src + i * t.dims(), nodes.data(), decoder);
                  std::copy(nodes.begin(), nodes.end(), o + i * t.num_levels());
                }
              }
              return out;
            },
-           py::arg("h"),
-           "Top-down decode of embeddings h (..., D): the root-to-leaf node ids (..., L) int32 "
-           "(argmax among the chosen parent's children at each level). The class id of a "
-           "path is leaf_class(path[-1]).")
+           py::arg("h"), py::arg("decoder") = "path",
+           "Decode embeddings h (..., D) to root-to-leaf node ids (..., L) int32. decoder \"path\" "
+           "(default): the path with the largest sum of its slots' values, the most probable path "
+           "under the per-level softmaxes the loss trains; \"greedy\": top down, the argmax among "
+           "the chosen parent's children at each level. The class id of a path is "
+           "leaf_class(path[-1]).")
       .def("__repr__", [](const ClassTree& t) {
         return "Tree(name='" + t.name() + "', levels=" + std::to_string(t.num_levels()) + ", dims=" +
                std::to_string(t.dims()) + ", classes=" + std::to_string(t.num_classes()) + ")";

@@ -374,6 +374,8 @@ void init_slam(py::module_& m) {
   py::class_<RunMetrics>(m, "RunMetrics", "The result of run_slam.")
       .def_readonly("values", &RunMetrics::values, "metrics.json's numbers by key (the README's outputs table).")
       .def_readonly("miou_levels_pct", &RunMetrics::miou_levels_pct, "With semantics: mIoU per level, root side first.")
+      .def_readonly("miou_levels_greedy_pct", &RunMetrics::miou_levels_greedy_pct,
+                    "Hier mode: mIoU per level with the greedy decoder (beside miou_levels_pct's decoder).")
       .def_readonly("json", &RunMetrics::json, "metrics.json's text.")
       .def_readonly("stopped", &RunMetrics::stopped, "The run stopped early (no metrics computed).")
       .def_readonly("frames_done", &RunMetrics::frames_done, "Frames processed.")
@@ -386,11 +388,16 @@ void init_slam(py::module_& m) {
   m.def("run_slam",
         [](const Dataset& d, const SlamConfig& config, const std::string& out_dir, bool resume,
            const std::string& backend, const std::string& semantic_mode, const std::string& tree,
-           bool progress, const py::object& on_frame) {
+           const std::string& decoder, bool progress, const py::object& on_frame) {
           make_backend(backend);  // ValueError now rather than a C++ error later
           RunOptions o;
           o.out_dir = out_dir, o.resume = resume, o.backend = backend;
           o.semantic_mode = semantic_mode, o.tree_path = tree;
+          try {
+            o.decoder = tree_decoder(decoder);
+          } catch (const Error& e) {
+            throw py::value_error(std::string("run_slam: ") + e.what());
+          }
           bool interrupted = false;
           const auto t0 = std::chrono::steady_clock::now();
           o.on_frame = [&](const FrameReport& r, size_t done, size_t total) {
@@ -427,11 +434,12 @@ void init_slam(py::module_& m) {
         },
         py::arg("dataset"), py::arg("config"), py::arg("out_dir"), py::kw_only(), py::arg("resume") = false,
         py::arg("backend") = "cpu", py::arg("semantic_mode") = "none", py::arg("tree") = "",
-        py::arg("progress") = true, py::arg("on_frame") = py::none(),
+        py::arg("decoder") = "path", py::arg("progress") = true, py::arg("on_frame") = py::none(),
         "Run SLAM over every frame of `dataset` as hierslam_run does, writing its outputs "
         "(traj_est.txt, metrics.json, map.ply, renders/, checkpoints/ ...) into out_dir. "
         "semantic_mode \"none\", \"flat\" or \"hier\" with `tree` a tree file (docs/formats.md, \"Class-tree file\"; "
-        "the dataset must have labels). on_frame(report, done, total) is called after every frame. Ctrl-C stops after a "
+        "the dataset must have labels); decoder \"path\" or \"greedy\" decodes hier mode's levels "
+        "(miou_levels_pct; the greedy figures are in miou_levels_greedy_pct either way). on_frame(report, done, total) is called after every frame. Ctrl-C stops after a "
         "checkpoint (resume=True continues) and raises KeyboardInterrupt. Returns RunMetrics.");
 
   py::class_<AteResult>(m, "AteResult", "Absolute trajectory error of camera centres (metres).")

@@ -222,6 +222,11 @@ ClassTree ClassTree::build(std::vector<TreeNode> nodes, std::vector<TreeClass> c
     t.leaf_class_[j] = classes[k].id;
     for (int l = num_levels - 1; l >= 0; --l, j = parent_pos[j]) t.paths_[k * num_levels + l] = nodes[j].id;
   }
+  // Deepest level first, for the path decoder (encoding.cpp).
+  t.bottom_up_.resize(size_t(N));
+  for (int i = 0; i < N; ++i) t.bottom_up_[size_t(i)] = i;
+  std::stable_sort(t.bottom_up_.begin(), t.bottom_up_.end(),
+                   [&](int a, int b) { return nodes[a].level > nodes[b].level; });
   t.nodes_ = std::move(nodes);
   t.classes_ = std::move(classes);
   return t;

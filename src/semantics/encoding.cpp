@@ -30,7 +30,20 @@ std::vector<float> ClassTree::encode(int class_id) const {
   return h;
 }
 
-void ClassTree::decode(const float* h, int* nodes_out) const {
+TreeDecoder tree_decoder(const std::string& name) {
+  if (name == "path") return TreeDecoder::Path;
+  if (name == "greedy") return TreeDecoder::Greedy;
+  throw Error("tree decoder '" + name + "' (choose path or greedy)");
+}
+
+const char* tree_decoder_name(TreeDecoder decoder) { return decoder == TreeDecoder::Path ? "path" : "greedy"; }
+
+void ClassTree::decode(const float* h, int* nodes_out, TreeDecoder decoder) const {
+  if (decoder == TreeDecoder::Path) decode_path(h, nodes_out);
+  else decode_greedy(h, nodes_out);
+}
+
+void ClassTree::decode_greedy(const float* h, int* nodes_out) const {
   int parent = num_nodes();  // the CSR entry of the top nodes
   for (int l = 0; l < num_levels(); ++l) {
     const float* block = h + offsets_[l];
@@ -48,6 +61,40 @@ void ClassTree::decode(const float* h, int* nodes_out) const {
     nodes_out[l] = nodes_[best].id;
     parent = best;
   }
+}
+
+// The best path by dynamic programming, deepest level first: score(n) = h at n's slot + the
+// best score among n's children (0 for a leaf); then down from the best top node through each
+// node's best child. The scratch is per thread: decode runs once per pixel.
+void ClassTree::decode_path(const float* h, int* nodes_out) const {
+  thread_local std::vector<double> score;
+  thread_local std::vector<int> best_child;
+  const int N = num_nodes();
+  score.resize(size_t(N));
+  best_child.resize(size_t(N));
+  // The child of `parent` (a position, or N for the top nodes) with the best score.
+  const auto best_of = [&](int parent, double* value) {
+    int best = child_list_[first_child_[parent]];
+    double best_value = -std::numeric_limits<double>::infinity();
+    for (int c = first_child_[parent]; c < first_child_[parent + 1]; ++c) {
+      const int pos = child_list_[c];
+      if (score[pos] > best_value) {  // strict: ties keep the lower index; NaN never wins
+        best_value = score[pos];
+        best = pos;
+      }
+    }
+    *value = best_value;
+    return best;
+  };
+  for (int pos : bottom_up_) {
+    const TreeNode& n = nodes_[pos];
+    double below = 0;
+    if (first_child_[pos] < first_child_[pos + 1]) best_child[pos] = best_of(pos, &below);
+    score[pos] = double(h[offsets_[n.level] + n.index]) + below;
+  }
+  double unused;
+  int pos = best_of(N, &unused);
+  for (int l = 0; l < num_levels(); ++l, pos = best_child[pos]) nodes_out[l] = nodes_[pos].id;
 }
 
 ImageI32 ClassTree::level_labels(const ImageI32& labels, int level) const {

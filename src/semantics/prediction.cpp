@@ -19,7 +19,7 @@ void check_semantics(const ClassTree& tree, const ImageF& semantics, const char*
 
 }  // namespace
 
-std::vector<ImageI32> predict_levels(const ClassTree& tree, const ImageF& semantics) {
+std::vector<ImageI32> predict_levels(const ClassTree& tree, const ImageF& semantics, TreeDecoder decoder) {
   check_semantics(tree, semantics, "predict_levels");
   const int L = tree.num_levels(), D = tree.dims();
   std::vector<ImageI32> out(L, ImageI32(semantics.width, semantics.height, 1));
@@ -29,7 +29,7 @@ std::vector<ImageI32> predict_levels(const ClassTree& tree, const ImageF& semant
     std::vector<int> nodes(L);
 #pragma omp for schedule(static)
     for (long long p = 0; p < P; ++p) {
-      tree.decode(semantics.data.data() + static_cast<size_t>(p) * D, nodes.data());
+      tree.decode(semantics.data.data() + static_cast<size_t>(p) * D, nodes.data(), decoder);
       for (int l = 0; l < L; ++l) out[l].data[p] = nodes[l];
     }
   }

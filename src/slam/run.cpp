@@ -206,14 +206,15 @@ Trajectories trajectories(const SlamSystem& slam, const Dataset& dataset) {
 // The scores of the evaluated frames.
 struct Evaluation {
   std::vector<double> psnr, ssim, ms_ssim, depth_l1, render_ms, miou;
-  std::vector<std::vector<double>> miou_levels;  // [level][frame]
+  std::vector<std::vector<double>> miou_levels;         // [level][frame]
+  std::vector<std::vector<double>> miou_levels_greedy;  // hier mode: the greedy decoder's
   size_t skipped = 0;
   bool interrupted = false;
 };
 
 // The semantic scores of one evaluated frame, and its panel (labels, prediction, each level).
 void score_semantics(const Frame& f, const RenderResult& r, const SemanticTrainer& sem, const ClassTree& level_tree,
-                     bool flat_mode, const fs::path& panel_file, Evaluation& e) {
+                     bool flat_mode, TreeDecoder decoder, const fs::path& panel_file, Evaluation& e) {
   const int levels = int(level_tree.levels().size());
   const ImageI32 predicted = predict_classes(sem.tree(), sem.head(), r.semantics);
   e.miou.push_back(frame_miou(f.labels, predicted));
@@ -221,7 +222,14 @@ void score_semantics(const Frame& f, const RenderResult& r, const SemanticTraine
   if (flat_mode)
     for (int l = 0; l < levels; ++l) nodes.push_back(level_tree.level_labels(predicted, l));
   else
-    nodes = predict_levels(sem.tree(), r.semantics);
+    nodes = predict_levels(sem.tree(), r.semantics, decoder);
+  if (!flat_mode) {
+    const std::vector<ImageI32> greedy = decoder == TreeDecoder::Greedy
+                                             ? nodes : predict_levels(sem.tree(), r.semantics, TreeDecoder::Greedy);
+    e.miou_levels_greedy.resize(size_t(levels));
+    for (int l = 0; l < levels; ++l)
+      e.miou_levels_greedy[size_t(l)].push_back(frame_miou(level_tree.level_labels(f.labels, l), greedy[size_t(l)]));
+  }
   std::vector<ImageF> panel{colorize(f.labels), colorize(predicted)};
   std::vector<std::string> labels{"labels", "prediction"};
   for (int l = 0; l < levels; ++l) {
@@ -274,7 +282,7 @@ Evaluation evaluate(SlamSystem& slam, const Dataset& dataset, const SlamConfig& 
     e.ms_ssim.push_back(ms_ssim(rendered, observed));
     e.depth_l1.push_back(depth_l1(r.depth, f.depth));
     if (sem && !f.labels.empty())
-      score_semantics(f, r, *sem, *level_tree, options.semantic_mode == "flat",
+      score_semantics(f, r, *sem, *level_tree, options.semantic_mode == "flat", options.decoder,
                       out / "renders" / frame_file("frame%06zu_semantic.png", i), e);
     // Both depths on the frame's own scale (its largest observed depth), so that a panel's
     // colours do not depend on the frames evaluated before it.
@@ -347,6 +355,7 @@ void fill_metrics(RunMetrics& metrics, const SlamSystem& slam, const Trajectorie
   if (const SemanticTrainer* sem = slam.semantics()) {
     m["miou_pct"] = 100 * mean(e.miou);
     for (const auto& level : e.miou_levels) metrics.miou_levels_pct.push_back(100 * mean(level));
+    for (const auto& level : e.miou_levels_greedy) metrics.miou_levels_greedy_pct.push_back(100 * mean(level));
     // Embeddings, and F with its two Adam moments (the embeddings' optimizer is re-created
     // every mapping step and is not kept).
     m["semantic_bytes"] = double(map.semantic_bytes() + sem->head().state_bytes());
@@ -427,6 +436,10 @@ nlohmann::json metrics_json(const RunMetrics& metrics, const SlamSystem& slam, c
   j["semantic_mode"] = options.semantic_mode;
   if (slam.semantics()) {
     j["miou_levels_pct"] = metrics.miou_levels_pct;
+    if (!metrics.miou_levels_greedy_pct.empty()) {
+      j["decoder"] = tree_decoder_name(options.decoder);
+      j["miou_levels_greedy_pct"] = metrics.miou_levels_greedy_pct;
+    }
     j["tree"] = options.tree_path;
   }
   j["backend"] = options.backend;

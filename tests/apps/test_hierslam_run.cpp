@@ -138,11 +138,26 @@ TEST(HierslamRun, ResumeRestoresEverySettingWithAbsolutePaths) {
   const nlohmann::json metrics = nlohmann::json::parse(read_file(out / "metrics.json"));
   EXPECT_EQ(metrics["semantic_mode"], "hier");
   EXPECT_EQ(metrics["frames"], 2.0);
+  // Hier mode decodes its levels as the best path and reports greedy's figures beside them.
+  EXPECT_EQ(saved["decode"], "path");
+  EXPECT_EQ(metrics["decoder"], "path");
+  EXPECT_EQ(metrics["miou_levels_greedy_pct"].size(), metrics["miou_levels_pct"].size());
 
   // A flag that contradicts the saved setting is refused.
   const Result contradicted = run("--resume '" + out.string() + "' --semantic none");
   EXPECT_EQ(contradicted.code, 2);
   EXPECT_TRUE(contains(contradicted.err, "differs from the resumed run")) << contradicted.err;
+  const Result other_decoder = run("--resume '" + out.string() + "' --decode greedy");
+  EXPECT_EQ(other_decoder.code, 2);
+  EXPECT_TRUE(contains(other_decoder.err, "--decode greedy differs from the resumed run")) << other_decoder.err;
+}
+
+TEST(HierslamRun, DecodeNamesTheDecoder) {
+  const fs::path out = hierslam::testing::scratch_dir("cli-decode") / "run";
+  const Result r = run(base_args(out) + " --decode viterbi");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "--decode must be path or greedy, got 'viterbi'")) << r.err;
+  EXPECT_FALSE(fs::exists(out));
 }
 
 TEST(HierslamRun, WarningsAndARefusedRunLeavesNothing) {

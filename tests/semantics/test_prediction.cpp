@@ -5,7 +5,9 @@
 #include <hierslam/evaluation.h>
 #include <hierslam/semantics.h>
 
+#include <limits>
 #include <random>
+#include <string>
 
 #include "semantics/small_trees.h"
 
@@ -33,25 +35,103 @@ ImageF encode_image(const ClassTree& tree, const ImageI32& labels) {
 
 }  // namespace
 
-TEST(Decode, RestrictedToTheChosenNodesChildren) {
+TEST(Decode, GreedyIsRestrictedToTheChosenNodesChildren) {
   const ClassTree t = uneven_tree();
   EXPECT_EQ(t.levels(), (std::vector<int>{2, 3}));
   int nodes[2];
   // Level 0 picks q; a plain argmax of level 1 would pick slot 2, which q does not have.
   const float h1[5] = {0.0f, 1.0f, 0.0f, 0.0f, 5.0f};
-  t.decode(h1, nodes);
+  t.decode(h1, nodes, TreeDecoder::Greedy);
   EXPECT_EQ(nodes[0], 11);
   EXPECT_EQ(nodes[1], 23);
   // Level 0 picks p; slot 1 wins among p's children.
   const float h2[5] = {2.0f, 1.0f, 0.0f, 3.0f, 1.0f};
-  t.decode(h2, nodes);
+  t.decode(h2, nodes, TreeDecoder::Greedy);
   EXPECT_EQ(nodes[0], 10);
   EXPECT_EQ(nodes[1], 21);
   // Ties keep the lower index.
   const float h3[5] = {1.0f, 1.0f, 0.5f, 0.5f, 0.5f};
-  t.decode(h3, nodes);
+  t.decode(h3, nodes, TreeDecoder::Greedy);
   EXPECT_EQ(nodes[0], 10);
   EXPECT_EQ(nodes[1], 20);
+}
+
+// The hand-made embedding where the two decoders differ: greedy takes q at level 0 (1 > 0) and
+// is left with q0 (slot 0: 0); the path p -> p2 scores 0 + 5 against q -> q0's 1 + 0.
+TEST(Decode, PathTakesTheBestWholePathWhereGreedyDoesNot) {
+  const ClassTree t = uneven_tree();
+  int greedy[2], path[2];
+  const float h[5] = {0.0f, 1.0f, 0.0f, 0.0f, 5.0f};
+  t.decode(h, greedy, TreeDecoder::Greedy);
+  t.decode(h, path, TreeDecoder::Path);
+  EXPECT_EQ(greedy[0], 11);
+  EXPECT_EQ(greedy[1], 23);
+  EXPECT_EQ(path[0], 10);
+  EXPECT_EQ(path[1], 22);
+  int by_default[2];
+  t.decode(h, by_default);
+  EXPECT_EQ(by_default[1], 22) << "the path decoder is the default";
+  // Where the best path starts at the best top node, both agree; ties keep the lower index.
+  const float h2[5] = {2.0f, 1.0f, 0.0f, 3.0f, 1.0f};
+  t.decode(h2, path);
+  EXPECT_EQ(path[0], 10);
+  EXPECT_EQ(path[1], 21);
+  const float h3[5] = {1.0f, 1.0f, 0.5f, 0.5f, 0.5f};
+  t.decode(h3, path);
+  EXPECT_EQ(path[0], 10);
+  EXPECT_EQ(path[1], 20);
+  // NaN never wins: p's slot is NaN, so q -> q0 is the only scored path, though p2's slot is
+  // the largest.
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float h4[5] = {nan, 0.0f, 1.0f, 1.0f, 7.0f};
+  t.decode(h4, path);
+  EXPECT_EQ(path[0], 11);
+  EXPECT_EQ(path[1], 23);
+}
+
+// On the Replica tree (7 levels, 102 classes) and random embeddings, the path decoder returns
+// the class whose path has the largest sum of slot values, found by trying every class, and
+// never a path that scores below greedy's.
+TEST(Decode, PathIsTheBestOfEveryClassPath) {
+  const ClassTree tree = ClassTree::load(tree_path("replica"));
+  const int L = tree.num_levels(), D = tree.dims(), K = tree.num_classes();
+  std::mt19937 rng(5);
+  std::normal_distribution<float> value(0.f, 1.f);
+  const auto path_score = [&](const std::vector<float>& h, const std::vector<int>& nodes) {
+    double s = 0;
+    for (int l = 0; l < L; ++l) s += h[size_t(tree.level_offset(l) + tree.node(nodes[size_t(l)]).index)];
+    return s;
+  };
+  int greedy_worse = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<float> h(static_cast<size_t>(D));
+    for (float& v : h) v = value(rng);
+    double best = -1e30;
+    int best_k = -1;
+    for (int k = 0; k < K; ++k) {
+      const double s = path_score(h, tree.class_path(k));
+      if (s > best) best = s, best_k = k;
+    }
+    std::vector<int> path(static_cast<size_t>(L)), greedy(static_cast<size_t>(L));
+    tree.decode(h.data(), path.data(), TreeDecoder::Path);
+    tree.decode(h.data(), greedy.data(), TreeDecoder::Greedy);
+    ASSERT_EQ(path, tree.class_path(best_k)) << "trial " << trial;
+    EXPECT_GE(path_score(h, path), path_score(h, greedy)) << "trial " << trial;
+    greedy_worse += path_score(h, greedy) < best;
+  }
+  EXPECT_GT(greedy_worse, 0) << "the embeddings never separate the decoders: the test tests nothing";
+}
+
+TEST(Decode, DecoderNames) {
+  EXPECT_EQ(tree_decoder("path"), TreeDecoder::Path);
+  EXPECT_EQ(tree_decoder("greedy"), TreeDecoder::Greedy);
+  EXPECT_STREQ(tree_decoder_name(TreeDecoder::Greedy), "greedy");
+  try {
+    tree_decoder("viterbi");
+    ADD_FAILURE() << "an unknown decoder was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'viterbi' (choose path or greedy)"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Predict, LevelsAndLeafClassesOfEncodedLabels) {

@@ -29,6 +29,24 @@ def test_shipped_tree_round_trips():
         t.decode(np.zeros((2, t.dims + 1)))
 
 
+@pytest.mark.skipif(not os.path.exists(TREE), reason="data/trees/replica.json missing")
+def test_path_decoder_is_the_best_class_path():
+    # The path decoder's class is the one whose code (its one-hot target) has the largest dot
+    # product with h; greedy top down misses it on some of these embeddings.
+    t = hierslam.Tree.load(TREE)
+    ids = np.array([c.id for c in t.classes])
+    codes = t.encode(ids)
+    h = np.random.default_rng(3).normal(size=(400, t.dims)).astype(np.float32)
+    best = ids[np.argmax(h @ codes.T, axis=1)]
+    path = [t.leaf_class(int(p[-1])) for p in t.decode(h)]
+    greedy = [t.leaf_class(int(p[-1])) for p in t.decode(h, decoder="greedy")]
+    assert path == list(best)
+    assert path == [t.leaf_class(int(p[-1])) for p in t.decode(h, decoder="path")]
+    assert sum(g != b for g, b in zip(greedy, best)) > 0
+    with pytest.raises(ValueError, match="choose path or greedy"):
+        t.decode(h, decoder="viterbi")
+
+
 def test_flat_tree_and_bad_file(tmp_path):
     classes = hierslam.builtin_replica_classes()
     t = hierslam.Tree.flat(classes)

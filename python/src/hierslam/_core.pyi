@@ -277,8 +277,8 @@ class Tree:
     def leaf_class(self, node_id: int) -> int: ...
     def encode(self, class_ids: npt.ArrayLike) -> npt.NDArray[np.float32]:
         """Target codes (..., D) of class ids."""
-    def decode(self, h: _FloatArray) -> npt.NDArray[np.int32]:
-        """Top-down root-to-leaf node ids (..., L) of embeddings (..., D)."""
+    def decode(self, h: _FloatArray, decoder: str = "path") -> npt.NDArray[np.int32]:
+        """Root-to-leaf node ids (..., L) of embeddings (..., D): the best path, or greedy top down."""
 
 # ----------------------------------------------------------------------------- SLAM
 
@@ -412,6 +412,7 @@ class Slam:
 class RunMetrics:
     values: dict[str, float]
     miou_levels_pct: list[float]
+    miou_levels_greedy_pct: list[float]
     json: str
     stopped: bool
     frames_done: int
@@ -419,7 +420,7 @@ class RunMetrics:
 
 def run_slam(dataset: Dataset, config: SlamConfig, out_dir: str, *, resume: bool = False,
              backend: str = "cpu", semantic_mode: str = "none", tree: str = "",
-             progress: bool = True,
+             decoder: str = "path", progress: bool = True,
              on_frame: Optional[Callable[[FrameReport, int, int], None]] = None) -> RunMetrics:
     """Run SLAM over `dataset` as hierslam_run does, writing its outputs into out_dir."""
 
