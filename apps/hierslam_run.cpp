@@ -107,7 +107,9 @@ int main(int argc, char** argv) {
   args.option("--backend", "NAME", "rasterizer: cpu, vulkan, vulkan:<device> or auto", "cpu");
   args.option("--semantic", "MODE", "none, flat or hier", "none");
   args.option("--tree", "FILE", "class tree for --semantic flat|hier");
-  args.option("--decode", "NAME", "hier: decode each level as the best path or greedy top down (path, greedy)", "path");
+  args.option("--decode", "NAME",
+              "hier: decode each level as the best path, the best path with F's scores at the leaves, "
+              "or greedy top down (path, path_head, greedy)", "path_head");
   args.option("--resume", "DIR", "continue the interrupted run in DIR (with every setting it saved)");
   args.flag("--overwrite", "clear a non-empty --out folder of an earlier run first");
   args.flag("--quiet", "no progress line");
@@ -180,8 +182,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "hierslam_run: warning: --tree %s is ignored without --semantic flat|hier\n",
                    args.get("--tree").c_str());
     }
-    const std::string decode = pick("--decode", "decode", "path");
-    if (decode != "path" && decode != "greedy") args.fail("--decode must be path or greedy, got '" + decode + "'");
+    // Runs saved before --decode existed decoded greedily.
+    const std::string decode = pick("--decode", "decode", run_args.empty() ? "path_head" : "greedy");
+    if (decode != "path" && decode != "path_head" && decode != "greedy")
+      args.fail("--decode must be path, path_head or greedy, got '" + decode + "'");
     options.decoder = tree_decoder(decode);
     options.backend = pick("--backend", "backend", "cpu");
     if (options.backend == "auto") {

@@ -23,9 +23,10 @@ struct RunOptions {
   /// dataset's ids (the dataset must have label images).
   std::string tree_path;
   /// How hier mode decodes each level from the rendered embedding for the per-level renders and
-  /// miou_levels_pct: the best path (default) or greedy top down (semantics.h, TreeDecoder).
-  /// The greedy figures are reported beside them either way (miou_levels_greedy_pct).
-  TreeDecoder decoder = TreeDecoder::Path;
+  /// miou_levels_pct (semantics.h, TreeDecoder): the best path with F's scores at the leaves
+  /// (default), the best path of the embedding alone, or greedy top down. The greedy figures are
+  /// reported beside them either way (miou_levels_greedy_pct).
+  TreeDecoder decoder = TreeDecoder::PathWithHead;
   /// Called after every frame with its report, the frames done and the total.
   std::function<void(const FrameReport&, size_t done, size_t total)> on_frame;
   /// Called for messages worth a line of the log (failed tracks, checkpoints, evaluation).

@@ -65,10 +65,16 @@ enum class TreeDecoder {
   /// slots of the children of the node chosen at level l-1 only. A blend of two objects' codes
   /// can follow one at one level and the other at the next.
   Greedy,
+  /// Path, with F's scores as a prior at the leaves: the path maximising sum_l h_l[code_l] +
+  /// z_k, z = F(h)'s logits and k the path's class (the most probable path under the per-level
+  /// softmaxes and softmax(F(h)) together). Needs F: ClassTree::decode_path with the logits, or
+  /// predict_levels with the head.
+  PathWithHead,
 };
-/// The decoder named "path" or "greedy"; throws hierslam::Error naming both otherwise.
+/// The decoder named "path", "path_head" or "greedy"; throws hierslam::Error naming them
+/// otherwise.
 TreeDecoder tree_decoder(const std::string& name);
-/// "path" or "greedy".
+/// "path", "path_head" or "greedy".
 const char* tree_decoder_name(TreeDecoder decoder);
 
 class ClassTree {
@@ -137,7 +143,12 @@ class ClassTree {
   /// Decodes one embedding h (D floats) to a root-to-leaf path, num_levels() node ids written
   /// to `nodes_out` (TreeDecoder: the best path, by default, or greedy top down). Ties go to
   /// the lower index; NaN never wins.
+  /// TreeDecoder::PathWithHead needs F's logits: it throws here (use decode_path).
   void decode(const float* h, int* nodes_out, TreeDecoder decoder = TreeDecoder::Path) const;
+  /// The best path (TreeDecoder::Path) when the leaf of each class index k also scores
+  /// class_scores[k] (num_classes() values; null: none): TreeDecoder::PathWithHead with F's
+  /// logits.
+  void decode_path(const float* h, const float* class_scores, int* nodes_out) const;
   /// The class id of a leaf node id (-1 when it is not a mapped leaf).
   int leaf_class(int node_id) const;
 
@@ -158,8 +169,9 @@ class ClassTree {
   std::vector<int> leaf_class_;      // per node position: class id, -1
   std::vector<int> bottom_up_;       // node positions, deepest level first (the path decoder)
 
+  std::vector<int> leaf_class_index_;  // per node position: class index, -1
+
   void decode_greedy(const float* h, int* nodes_out) const;
-  void decode_path(const float* h, int* nodes_out) const;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -320,8 +332,9 @@ class SemanticTrainer {
 /// semantic image (W x H x D): num_levels() images W x H x 1. For evaluation compare them
 /// with tree.level_labels(gt, l) using eval's frame_miou / mean_iou (per-level mIoU,
 /// docs/method.md "Evaluation"); this layer does not depend on eval.
+/// TreeDecoder::PathWithHead needs `head` (F of the same tree).
 std::vector<ImageI32> predict_levels(const ClassTree& tree, const ImageF& semantics,
-                                     TreeDecoder decoder = TreeDecoder::Path);
+                                     TreeDecoder decoder = TreeDecoder::Path, const LinearHead* head = nullptr);
 /// The final labels: the class id of argmax_k softmax(F(h)) per pixel (ties: lower index).
 ImageI32 predict_classes(const ClassTree& tree, const LinearHead& head, const ImageF& semantics);
 /// The class id of the decoded leaf per pixel (the flat mode's prediction: its argmax).

@@ -136,6 +136,8 @@ void init_datasets(py::module_& m) {
              } catch (const Error& e) {
                throw py::value_error(std::string("Tree.decode: ") + e.what());
              }
+             if (decoder == TreeDecoder::PathWithHead)
+               throw py::value_error("Tree.decode: the path_head decoder needs F (run_slam(decoder=\"path_head\") has it)");
              py::array a = as_array(h, "Tree.decode: h");
              check_float_dtype(a, "Tree.decode: h");
              if (a.ndim() < 1 || a.shape(a.ndim() - 1) != t.dims())

@@ -434,11 +434,11 @@ void init_slam(py::module_& m) {
         },
         py::arg("dataset"), py::arg("config"), py::arg("out_dir"), py::kw_only(), py::arg("resume") = false,
         py::arg("backend") = "cpu", py::arg("semantic_mode") = "none", py::arg("tree") = "",
-        py::arg("decoder") = "path", py::arg("progress") = true, py::arg("on_frame") = py::none(),
+        py::arg("decoder") = "path_head", py::arg("progress") = true, py::arg("on_frame") = py::none(),
         "Run SLAM over every frame of `dataset` as hierslam_run does, writing its outputs "
         "(traj_est.txt, metrics.json, map.ply, renders/, checkpoints/ ...) into out_dir. "
         "semantic_mode \"none\", \"flat\" or \"hier\" with `tree` a tree file (docs/formats.md, \"Class-tree file\"; "
-        "the dataset must have labels); decoder \"path\" or \"greedy\" decodes hier mode's levels "
+        "the dataset must have labels); decoder \"path_head\" (default), \"path\" or \"greedy\" decodes hier mode's levels "
         "(miou_levels_pct; the greedy figures are in miou_levels_greedy_pct either way). on_frame(report, done, total) is called after every frame. Ctrl-C stops after a "
         "checkpoint (resume=True continues) and raises KeyboardInterrupt. Returns RunMetrics.");
 

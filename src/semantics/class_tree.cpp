@@ -215,11 +215,13 @@ ClassTree ClassTree::build(std::vector<TreeNode> nodes, std::vector<TreeClass> c
   }
   t.id_to_index_.assign(static_cast<size_t>(classes.back().id) + 1, -1);
   t.leaf_class_.assign(N, -1);
+  t.leaf_class_index_.assign(N, -1);
   t.paths_.assign(classes.size() * num_levels, -1);
   for (size_t k = 0; k < classes.size(); ++k) {
     t.id_to_index_[classes[k].id] = static_cast<int>(k);
     int j = t.node_slot_[classes[k].leaf];
     t.leaf_class_[j] = classes[k].id;
+    t.leaf_class_index_[j] = static_cast<int>(k);
     for (int l = num_levels - 1; l >= 0; --l, j = parent_pos[j]) t.paths_[k * num_levels + l] = nodes[j].id;
   }
   // Deepest level first, for the path decoder (encoding.cpp).

@@ -32,14 +32,24 @@ std::vector<float> ClassTree::encode(int class_id) const {
 
 TreeDecoder tree_decoder(const std::string& name) {
   if (name == "path") return TreeDecoder::Path;
+  if (name == "path_head") return TreeDecoder::PathWithHead;
   if (name == "greedy") return TreeDecoder::Greedy;
-  throw Error("tree decoder '" + name + "' (choose path or greedy)");
+  throw Error("tree decoder '" + name + "' (choose path, path_head or greedy)");
 }
 
-const char* tree_decoder_name(TreeDecoder decoder) { return decoder == TreeDecoder::Path ? "path" : "greedy"; }
+const char* tree_decoder_name(TreeDecoder decoder) {
+  switch (decoder) {
+    case TreeDecoder::Path: return "path";
+    case TreeDecoder::PathWithHead: return "path_head";
+    case TreeDecoder::Greedy: return "greedy";
+  }
+  return "path";
+}
 
 void ClassTree::decode(const float* h, int* nodes_out, TreeDecoder decoder) const {
-  if (decoder == TreeDecoder::Path) decode_path(h, nodes_out);
+  if (decoder == TreeDecoder::PathWithHead)
+    throw Error("tree '" + name_ + "': the path_head decoder needs F's logits (decode_path, or predict_levels with the head)");
+  if (decoder == TreeDecoder::Path) decode_path(h, nullptr, nodes_out);
   else decode_greedy(h, nodes_out);
 }
 
@@ -64,9 +74,10 @@ void ClassTree::decode_greedy(const float* h, int* nodes_out) const {
 }
 
 // The best path by dynamic programming, deepest level first: score(n) = h at n's slot + the
-// best score among n's children (0 for a leaf); then down from the best top node through each
-// node's best child. The scratch is per thread: decode runs once per pixel.
-void ClassTree::decode_path(const float* h, int* nodes_out) const {
+// best score among n's children (for a leaf: its class's score, 0 without); then down from the
+// best top node through each node's best child. The scratch is per thread: decode runs once
+// per pixel.
+void ClassTree::decode_path(const float* h, const float* class_scores, int* nodes_out) const {
   thread_local std::vector<double> score;
   thread_local std::vector<int> best_child;
   const int N = num_nodes();
@@ -90,6 +101,7 @@ void ClassTree::decode_path(const float* h, int* nodes_out) const {
     const TreeNode& n = nodes_[pos];
     double below = 0;
     if (first_child_[pos] < first_child_[pos + 1]) best_child[pos] = best_of(pos, &below);
+    else if (class_scores) below = double(class_scores[leaf_class_index_[pos]]);
     score[pos] = double(h[offsets_[n.level] + n.index]) + below;
   }
   double unused;

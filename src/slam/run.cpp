@@ -222,7 +222,7 @@ void score_semantics(const Frame& f, const RenderResult& r, const SemanticTraine
   if (flat_mode)
     for (int l = 0; l < levels; ++l) nodes.push_back(level_tree.level_labels(predicted, l));
   else
-    nodes = predict_levels(sem.tree(), r.semantics, decoder);
+    nodes = predict_levels(sem.tree(), r.semantics, decoder, &sem.head());
   if (!flat_mode) {
     const std::vector<ImageI32> greedy = decoder == TreeDecoder::Greedy
                                              ? nodes : predict_levels(sem.tree(), r.semantics, TreeDecoder::Greedy);

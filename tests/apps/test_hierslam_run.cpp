@@ -139,8 +139,8 @@ TEST(HierslamRun, ResumeRestoresEverySettingWithAbsolutePaths) {
   EXPECT_EQ(metrics["semantic_mode"], "hier");
   EXPECT_EQ(metrics["frames"], 2.0);
   // Hier mode decodes its levels as the best path and reports greedy's figures beside them.
-  EXPECT_EQ(saved["decode"], "path");
-  EXPECT_EQ(metrics["decoder"], "path");
+  EXPECT_EQ(saved["decode"], "path_head");
+  EXPECT_EQ(metrics["decoder"], "path_head");
   EXPECT_EQ(metrics["miou_levels_greedy_pct"].size(), metrics["miou_levels_pct"].size());
 
   // A flag that contradicts the saved setting is refused.
@@ -156,7 +156,7 @@ TEST(HierslamRun, DecodeNamesTheDecoder) {
   const fs::path out = hierslam::testing::scratch_dir("cli-decode") / "run";
   const Result r = run(base_args(out) + " --decode viterbi");
   EXPECT_EQ(r.code, 2);
-  EXPECT_TRUE(contains(r.err, "--decode must be path or greedy, got 'viterbi'")) << r.err;
+  EXPECT_TRUE(contains(r.err, "--decode must be path, path_head or greedy, got 'viterbi'")) << r.err;
   EXPECT_FALSE(fs::exists(out));
 }
 

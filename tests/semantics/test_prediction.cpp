@@ -130,8 +130,54 @@ TEST(Decode, DecoderNames) {
     tree_decoder("viterbi");
     ADD_FAILURE() << "an unknown decoder was accepted";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("'viterbi' (choose path or greedy)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'viterbi' (choose path, path_head or greedy)"), std::string::npos)
+        << e.what();
   }
+  EXPECT_EQ(tree_decoder("path_head"), TreeDecoder::PathWithHead);
+}
+
+// With a score per class at the leaves (F's logits for path_head), the decoder returns the
+// class maximising its path's sum plus its score, found by trying every class; large scores
+// take over, and the plain decode refuses path_head (it has no F).
+TEST(Decode, PathWithClassScoresIsTheBestOfEveryClass) {
+  const ClassTree tree = ClassTree::load(tree_path("replica"));
+  const int L = tree.num_levels(), D = tree.dims(), K = tree.num_classes();
+  std::mt19937 rng(9);
+  std::normal_distribution<float> value(0.f, 1.f);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<float> h(static_cast<size_t>(D)), scores(static_cast<size_t>(K));
+    for (float& v : h) v = value(rng);
+    for (float& v : scores) v = (trial % 2 ? 10.f : 1.f) * value(rng);
+    double best = -1e30;
+    int best_k = -1;
+    for (int k = 0; k < K; ++k) {
+      const std::vector<int> path = tree.class_path(k);
+      double s = scores[static_cast<size_t>(k)];
+      for (int l = 0; l < L; ++l) s += h[static_cast<size_t>(tree.level_offset(l) + tree.node(path[size_t(l)]).index)];
+      if (s > best) best = s, best_k = k;
+    }
+    std::vector<int> nodes(static_cast<size_t>(L));
+    tree.decode_path(h.data(), scores.data(), nodes.data());
+    ASSERT_EQ(nodes, tree.class_path(best_k)) << "trial " << trial;
+  }
+  std::vector<float> h(static_cast<size_t>(D), 0.f);
+  std::vector<int> nodes(static_cast<size_t>(L));
+  EXPECT_THROW(tree.decode(h.data(), nodes.data(), TreeDecoder::PathWithHead), Error);
+  EXPECT_THROW(predict_levels(tree, ImageF(2, 2, D), TreeDecoder::PathWithHead), Error);
+
+  // predict_levels with F: per pixel, decode_path with F's logits (LinearHead::apply).
+  const LinearHead head(D, K, 4);
+  ImageF sem(5, 3, D);
+  for (float& v : sem.data) v = value(rng);
+  const std::vector<ImageI32> levels = predict_levels(tree, sem, TreeDecoder::PathWithHead, &head);
+  std::vector<float> logits(static_cast<size_t>(K));
+  for (size_t p = 0; p < sem.pixels(); ++p) {
+    head.apply(sem.data.data() + p * size_t(D), logits.data());
+    tree.decode_path(sem.data.data() + p * size_t(D), logits.data(), nodes.data());
+    for (int l = 0; l < L; ++l) EXPECT_EQ(levels[size_t(l)].data[p], nodes[size_t(l)]) << "pixel " << p << " level " << l;
+  }
+  const LinearHead other(D, K + 1);
+  EXPECT_THROW(predict_levels(tree, sem, TreeDecoder::PathWithHead, &other), Error);
 }
 
 TEST(Predict, LevelsAndLeafClassesOfEncodedLabels) {

@@ -43,8 +43,10 @@ def test_path_decoder_is_the_best_class_path():
     assert path == list(best)
     assert path == [t.leaf_class(int(p[-1])) for p in t.decode(h, decoder="path")]
     assert sum(g != b for g, b in zip(greedy, best)) > 0
-    with pytest.raises(ValueError, match="choose path or greedy"):
+    with pytest.raises(ValueError, match="choose path, path_head or greedy"):
         t.decode(h, decoder="viterbi")
+    with pytest.raises(ValueError, match="needs F"):
+        t.decode(h, decoder="path_head")
 
 
 def test_flat_tree_and_bad_file(tmp_path):

@@ -420,7 +420,7 @@ class RunMetrics:
 
 def run_slam(dataset: Dataset, config: SlamConfig, out_dir: str, *, resume: bool = False,
              backend: str = "cpu", semantic_mode: str = "none", tree: str = "",
-             decoder: str = "path", progress: bool = True,
+             decoder: str = "path_head", progress: bool = True,
              on_frame: Optional[Callable[[FrameReport, int, int], None]] = None) -> RunMetrics:
     """Run SLAM over `dataset` as hierslam_run does, writing its outputs into out_dir."""
 
