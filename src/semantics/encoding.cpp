@@ -9,6 +9,29 @@
 
 namespace hierslam {
 
+namespace {
+
+// The child of `parent` (a node position, or the CSR entry of the top nodes) with the largest
+// score(position), and that score in *best_score. Strict: ties keep the lower index and NaN
+// never wins (all NaN: the first child, at -inf).
+template <class Score>
+int best_child_of(const std::vector<int>& first_child, const std::vector<int>& child_list, int parent,
+                  const Score& score, double* best_score) {
+  int best = child_list[first_child[parent]];
+  double best_value = -std::numeric_limits<double>::infinity();
+  for (int c = first_child[parent]; c < first_child[parent + 1]; ++c) {
+    const double v = score(child_list[c]);
+    if (v > best_value) {
+      best_value = v;
+      best = child_list[c];
+    }
+  }
+  *best_score = best_value;
+  return best;
+}
+
+}  // namespace
+
 std::vector<int> ClassTree::class_path(int k) const {
   if (k < 0 || k >= num_classes()) throw Error("tree '" + name_ + "': no class index " + std::to_string(k));
   const int L = num_levels();
@@ -58,16 +81,9 @@ void ClassTree::decode_greedy(const float* h, int* nodes_out) const {
   for (int l = 0; l < num_levels(); ++l) {
     const float* block = h + offsets_[l];
     // Only the children of the node chosen at level l-1 compete; child i sits at slot i.
-    int best = child_list_[first_child_[parent]];
-    float best_value = -std::numeric_limits<float>::infinity();
-    for (int c = first_child_[parent]; c < first_child_[parent + 1]; ++c) {
-      const int pos = child_list_[c];
-      const float v = block[nodes_[pos].index];
-      if (v > best_value) {  // strict: ties keep the lower index; NaN never wins
-        best_value = v;
-        best = pos;
-      }
-    }
+    double unused;
+    const int best = best_child_of(first_child_, child_list_, parent,
+                                   [&](int pos) { return double(block[nodes_[pos].index]); }, &unused);
     nodes_out[l] = nodes_[best].id;
     parent = best;
   }
@@ -83,19 +99,9 @@ void ClassTree::decode_path(const float* h, const float* class_scores, int* node
   const int N = num_nodes();
   score.resize(size_t(N));
   best_child.resize(size_t(N));
-  // The child of `parent` (a position, or N for the top nodes) with the best score.
+  const auto score_of = [&](int pos) { return score[size_t(pos)]; };
   const auto best_of = [&](int parent, double* value) {
-    int best = child_list_[first_child_[parent]];
-    double best_value = -std::numeric_limits<double>::infinity();
-    for (int c = first_child_[parent]; c < first_child_[parent + 1]; ++c) {
-      const int pos = child_list_[c];
-      if (score[pos] > best_value) {  // strict: ties keep the lower index; NaN never wins
-        best_value = score[pos];
-        best = pos;
-      }
-    }
-    *value = best_value;
-    return best;
+    return best_child_of(first_child_, child_list_, parent, score_of, value);
   };
   for (int pos : bottom_up_) {
     const TreeNode& n = nodes_[pos];
