@@ -41,11 +41,14 @@ void gaussian_filter_same(const std::vector<double>& in, int width, int height,
     const int interior_begin = std::min(kSsimRadius, width);
     const int interior_end = std::max(interior_begin, width - kSsimRadius);
     for (int x = 0; x < interior_begin; ++x) border(x);
-    // ... inside, all 11 taps are there (a fixed-length loop the compiler unrolls).
-    for (int x = interior_begin; x < interior_end; ++x) {
-      double s = 0;
-      for (int i = -kSsimRadius; i <= kSsimRadius; ++i) s += g[i + kSsimRadius] * src[x + i];
-      dst[x] = s;
+    // ... inside, all 11 taps are there: added tap by tap over the whole interior, the same sum
+    // in the same order per pixel as a loop over the taps, but vectorized across x (per pixel,
+    // the tap loop ran scalar and was the SSIM loss's largest cost).
+    std::fill(dst + interior_begin, dst + interior_end, 0.0);
+    for (int i = -kSsimRadius; i <= kSsimRadius; ++i) {
+      const double w = g[i + kSsimRadius];
+      const double* shifted = src + i;
+      for (int x = interior_begin; x < interior_end; ++x) dst[x] += w * shifted[x];
     }
     for (int x = interior_end; x < width; ++x) border(x);
   }

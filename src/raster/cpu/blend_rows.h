@@ -108,17 +108,79 @@ __attribute__((always_inline)) inline V select_parts(vi mask, V a, V b) {
 }
 __attribute__((always_inline)) inline vf select(vi mask, vf a, vf b) { return select_parts<vf, rf>(mask, a, b); }
 __attribute__((always_inline)) inline vi select_i(vi mask, vi a, vi b) { return select_parts<vi, ri>(mask, a, b); }
-__attribute__((always_inline)) inline vf vmin(vf a, vf b) { return select(lt(a, b), a, b); }
-__attribute__((always_inline)) inline vf vmax(vf a, vf b) { return select(gt(a, b), a, b); }
+/// a < b ? a : b and a > b ? a : b, lane-wise: exactly the x86 min / max instructions (b where
+/// either is NaN), one per register instead of a comparison and a blend.
+template <class Op>
+__attribute__((always_inline)) inline vf per_register(vf a, vf b, Op op) {
+  const Parts<rf> x = parts_of<rf>(a), y = parts_of<rf>(b);
+  Parts<rf> out;
+  for (int i = 0; i < kParts; ++i) out.part[i] = op(x.part[i], y.part[i]);
+  return whole_of<vf>(out);
+}
+__attribute__((always_inline)) inline vf vmin(vf a, vf b) {
+#if defined(__AVX512F__)
+  return per_register(a, b, [](rf x, rf y) { return rf(_mm512_min_ps(__m512(x), __m512(y))); });
+#elif defined(__AVX__)
+  return per_register(a, b, [](rf x, rf y) { return rf(_mm256_min_ps(__m256(x), __m256(y))); });
+#elif defined(__SSE2__)
+  return per_register(a, b, [](rf x, rf y) { return rf(_mm_min_ps(__m128(x), __m128(y))); });
+#else
+  return select(lt(a, b), a, b);
+#endif
+}
+__attribute__((always_inline)) inline vf vmax(vf a, vf b) {
+#if defined(__AVX512F__)
+  return per_register(a, b, [](rf x, rf y) { return rf(_mm512_max_ps(__m512(x), __m512(y))); });
+#elif defined(__AVX__)
+  return per_register(a, b, [](rf x, rf y) { return rf(_mm256_max_ps(__m256(x), __m256(y))); });
+#elif defined(__SSE2__)
+  return per_register(a, b, [](rf x, rf y) { return rf(_mm_max_ps(__m128(x), __m128(y))); });
+#else
+  return select(gt(a, b), a, b);
+#endif
+}
+// any / all of a mask (lanes 0 or -1) as one test of the register OR (AND) of its parts: read
+// through memory as eight 64-bit words, the AVX-512 build spent ~20 extract-and-or
+// instructions on each, twice per row of the blends.
 inline bool any(vi mask) {
+#if defined(__AVX512F__)
+  const __m512i m = reinterpret_cast<__m512i>(mask);
+  return _mm512_test_epi32_mask(m, m) != 0;
+#elif defined(__AVX__)
+  const Parts<ri> p = parts_of<ri>(mask);
+  ri acc = p.part[0];
+  for (int i = 1; i < kParts; ++i) acc |= p.part[i];
+  return _mm256_movemask_ps(reinterpret_cast<__m256>(acc)) != 0;
+#elif defined(__SSE2__)
+  const Parts<ri> p = parts_of<ri>(mask);
+  ri acc = p.part[0];
+  for (int i = 1; i < kParts; ++i) acc |= p.part[i];
+  return _mm_movemask_ps(reinterpret_cast<__m128>(acc)) != 0;
+#else
   uint64_t w[8];
   std::memcpy(w, &mask, sizeof w);
   return (w[0] | w[1] | w[2] | w[3] | w[4] | w[5] | w[6] | w[7]) != 0;
+#endif
 }
 inline bool all(vi mask) {
+#if defined(__AVX512F__)
+  const __m512i m = reinterpret_cast<__m512i>(mask);
+  return _mm512_test_epi32_mask(m, m) == 0xFFFF;
+#elif defined(__AVX__)
+  const Parts<ri> p = parts_of<ri>(mask);
+  ri acc = p.part[0];
+  for (int i = 1; i < kParts; ++i) acc &= p.part[i];
+  return _mm256_movemask_ps(reinterpret_cast<__m256>(acc)) == 0xFF;
+#elif defined(__SSE2__)
+  const Parts<ri> p = parts_of<ri>(mask);
+  ri acc = p.part[0];
+  for (int i = 1; i < kParts; ++i) acc &= p.part[i];
+  return _mm_movemask_ps(reinterpret_cast<__m128>(acc)) == 0xF;
+#else
   uint64_t w[8];
   std::memcpy(w, &mask, sizeof w);
   return (w[0] & w[1] & w[2] & w[3] & w[4] & w[5] & w[6] & w[7]) == ~uint64_t(0);
+#endif
 }
 /// Bit i set where lane i of the mask is set.
 inline uint32_t lane_bits(vi mask) {
@@ -156,6 +218,27 @@ inline float sum(vf v) {
                 __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15);
   const vf4 b = __builtin_shufflevector(a, a, 0, 1, 2, 3) + __builtin_shufflevector(a, a, 4, 5, 6, 7);
   return (b[0] + b[2]) + (b[1] + b[3]);
+}
+/// A row vector folded to one machine register (the sum of its parts). The backward blend
+/// keeps its ten per-key accumulators register-wide: as 16-lane vectors they took 20 of AVX2's
+/// 16 registers and spilled on every row. With AVX-512 the fold is the vector itself.
+__attribute__((always_inline)) inline rf fold(vf v) {
+  const Parts<rf> p = parts_of<rf>(v);
+  rf a = p.part[0];
+  for (int i = 1; i < kParts; ++i) a += p.part[i];
+  return a;
+}
+/// Sum of a register's lanes in a fixed order (deterministic); sum() for AVX-512.
+inline float sum_register(rf a) {
+  if constexpr (kParts == 1) {
+    return sum(whole_of<vf>(Parts<rf>{{a}}));
+  } else {
+    float lanes[kRegisterLanes];
+    std::memcpy(lanes, &a, sizeof a);
+    for (int width = kRegisterLanes / 2; width >= 1; width /= 2)
+      for (int i = 0; i < width; ++i) lanes[i] += lanes[i + width];
+    return lanes[0];
+  }
 }
 /// Copies D values into SB blocks of 16 lanes, zero-padded.
 inline void load_blocks(const float* h, int D, int SB, vf* blocks) {
@@ -236,8 +319,10 @@ inline void prefetch_lines(const float* p, int n) {
 
 /// The blends visit Gaussians in depth order, i.e. at random places of the per-Gaussian
 /// arrays: without help each key waits on several cache misses. Fetch the key `ahead` places
-/// on (its Gaussian index was prefetched `ahead` keys before that).
-inline void prefetch_key(const GaussianView<float>& g, const Projected<float>& proj,
+/// on (its Gaussian index was prefetched `ahead` keys before that). always_inline: as a plain
+/// inline function GCC 12 took it for one without effects (a prefetch is not one) and dropped
+/// the call, so the forward blend ran without any prefetch.
+__attribute__((always_inline)) inline void prefetch_key(const GaussianView<float>& g, const Projected<float>& proj,
                          const TileBins& bins, uint64_t k, uint64_t end) {
   constexpr uint64_t ahead = 8;
   if (k + 2 * ahead < end) __builtin_prefetch(&bins.slot_owner[bins.slots[k + 2 * ahead]]);
@@ -545,7 +630,7 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
           for (int b = 0; b < SB; ++b) acc_sem[b] = splat(0.f);
         }
 
-        vf acc_mx = splat(0.f), acc_my = acc_mx, acc_A = acc_mx, acc_B = acc_mx, acc_C = acc_mx,
+        rf acc_mx = rf{}, acc_my = acc_mx, acc_A = acc_mx, acc_B = acc_mx, acc_C = acc_mx,
            acc_o = acc_mx, acc_r = acc_mx, acc_g = acc_mx, acc_b = acc_mx, acc_z = acc_mx;
         bool touched = false;
 
@@ -558,8 +643,10 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
           const vi ok = f.inside & lt_i(position, last[r]);
           if (!any(ok)) continue;
           touched = true;
-          const vf one_minus_alpha = 1.f - f.alpha;
-          const vf T_i = select(ok, T[r] / one_minus_alpha, T[r]);
+          // One division for both quotients by 1 - a (a vector division is the slowest
+          // instruction of the loop; a <= 0.99 keeps the reciprocal well conditioned).
+          const vf inv_one_minus_alpha = 1.f / (1.f - f.alpha);
+          const vf T_i = select(ok, T[r] * inv_one_minus_alpha, T[r]);
           const vf w = select(ok, f.alpha * T_i, splat(0.f));
           const uint32_t ok_bits = kSB != 0 ? lane_bits(ok) : 0;
 
@@ -579,14 +666,14 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
             std::memcpy(&qs, q_sem, sizeof qs);
             q += qs;
           }
-          const vf dL_dalpha = select(ok, T_i * q - P[r] / one_minus_alpha, splat(0.f));
+          const vf dL_dalpha = select(ok, T_i * q - P[r] * inv_one_minus_alpha, splat(0.f));
           P[r] += w * q;
           T[r] = T_i;
 
-          acc_r += w * dl_rgb[0][r];
-          acc_g += w * dl_rgb[1][r];
-          acc_b += w * dl_rgb[2][r];
-          acc_z += w * dl_depth[r];
+          acc_r += fold(w * dl_rgb[0][r]);
+          acc_g += fold(w * dl_rgb[1][r]);
+          acc_b += fold(w * dl_rgb[2][r]);
+          acc_z += fold(w * dl_depth[r]);
           if constexpr (kSB != 0) {
             for (uint32_t bits = ok_bits; bits; bits &= bits - 1) {  // dL/dh += w dL/dH
               const int i = __builtin_ctz(bits);
@@ -598,14 +685,14 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
 
           // alpha = o G, G = exp(-power); a clamped alpha passes no gradient.
           const vf g_alpha = select(f.clamped, splat(0.f), dL_dalpha);
-          acc_o += g_alpha * f.G;
+          acc_o += fold(g_alpha * f.G);
           const vf dL_dpower = -g_alpha * f.alpha;
           const float dy = v - float(py);
-          acc_mx += dL_dpower * (A * f.dx + B * dy);
-          acc_my += dL_dpower * (C * dy + B * f.dx);
-          acc_A += dL_dpower * 0.5f * f.dx * f.dx;
-          acc_B += dL_dpower * f.dx * dy;
-          acc_C += dL_dpower * (0.5f * dy * dy);
+          acc_mx += fold(dL_dpower * (A * f.dx + B * dy));
+          acc_my += fold(dL_dpower * (C * dy + B * f.dx));
+          acc_A += fold(dL_dpower * 0.5f * f.dx * f.dx);
+          acc_B += fold(dL_dpower * f.dx * dy);
+          acc_C += fold(dL_dpower * (0.5f * dy * dy));
         }
 
         // Each slot is written exactly once.
@@ -613,16 +700,16 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
           std::fill(rec, rec + RW, 0.f);
           continue;
         }
-        rec[kRecordMean2d + 0] = sum(acc_mx);
-        rec[kRecordMean2d + 1] = sum(acc_my);
-        rec[kRecordConic + 0] = sum(acc_A);
-        rec[kRecordConic + 1] = sum(acc_B);
-        rec[kRecordConic + 2] = sum(acc_C);
-        rec[kRecordOpacity] = sum(acc_o);
-        rec[kRecordColor + 0] = sum(acc_r);
-        rec[kRecordColor + 1] = sum(acc_g);
-        rec[kRecordColor + 2] = sum(acc_b);
-        rec[kRecordDepth] = sum(acc_z);
+        rec[kRecordMean2d + 0] = sum_register(acc_mx);
+        rec[kRecordMean2d + 1] = sum_register(acc_my);
+        rec[kRecordConic + 0] = sum_register(acc_A);
+        rec[kRecordConic + 1] = sum_register(acc_B);
+        rec[kRecordConic + 2] = sum_register(acc_C);
+        rec[kRecordOpacity] = sum_register(acc_o);
+        rec[kRecordColor + 0] = sum_register(acc_r);
+        rec[kRecordColor + 1] = sum_register(acc_g);
+        rec[kRecordColor + 2] = sum_register(acc_b);
+        rec[kRecordDepth] = sum_register(acc_z);
         float* rs = rec + kRecordSemantics;
         if constexpr (kSB != 0) {
           for (int b = 0; b + 1 < SB; ++b) std::memcpy(rs + 16 * b, &acc_sem[b], sizeof(vf));
