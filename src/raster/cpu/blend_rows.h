@@ -117,9 +117,11 @@ __attribute__((always_inline)) inline vf per_register(vf a, vf b, Op op) {
   for (int i = 0; i < kParts; ++i) out.part[i] = op(x.part[i], y.part[i]);
   return whole_of<vf>(out);
 }
+// (AVX-512: the masked form with every lane set; GCC 12 warns that the unmasked one reads an
+// undefined register.)
 __attribute__((always_inline)) inline vf vmin(vf a, vf b) {
 #if defined(__AVX512F__)
-  return per_register(a, b, [](rf x, rf y) { return rf(_mm512_min_ps(__m512(x), __m512(y))); });
+  return per_register(a, b, [](rf x, rf y) { return rf(_mm512_mask_min_ps(__m512(x), 0xFFFF, __m512(x), __m512(y))); });
 #elif defined(__AVX__)
   return per_register(a, b, [](rf x, rf y) { return rf(_mm256_min_ps(__m256(x), __m256(y))); });
 #elif defined(__SSE2__)
@@ -130,7 +132,7 @@ __attribute__((always_inline)) inline vf vmin(vf a, vf b) {
 }
 __attribute__((always_inline)) inline vf vmax(vf a, vf b) {
 #if defined(__AVX512F__)
-  return per_register(a, b, [](rf x, rf y) { return rf(_mm512_max_ps(__m512(x), __m512(y))); });
+  return per_register(a, b, [](rf x, rf y) { return rf(_mm512_mask_max_ps(__m512(x), 0xFFFF, __m512(x), __m512(y))); });
 #elif defined(__AVX__)
   return per_register(a, b, [](rf x, rf y) { return rf(_mm256_max_ps(__m256(x), __m256(y))); });
 #elif defined(__SSE2__)
@@ -219,6 +221,25 @@ inline float sum(vf v) {
   const vf4 b = __builtin_shufflevector(a, a, 0, 1, 2, 3) + __builtin_shufflevector(a, a, 4, 5, 6, 7);
   return (b[0] + b[2]) + (b[1] + b[3]);
 }
+/// dst = v, stored one register at a time. Where registers are narrower than 16 floats, GCC
+/// lowers the store of a whole 16-lane vector to memory (the blends' per-row state arrays)
+/// through a stack copy moved in 16-byte pieces via scalar registers; per register it is one
+/// vector store each.
+typedef float rf_alias __attribute__((vector_size(4 * kRegisterLanes), may_alias));
+typedef int32_t ri_alias __attribute__((vector_size(4 * kRegisterLanes), may_alias));
+template <class R, class V>
+__attribute__((always_inline)) inline void store_parts(V& dst, const V& v) {
+  if constexpr (kParts == 1) {
+    dst = v;
+  } else {
+    const Parts<R> p = parts_of<R>(v);
+    R* out = reinterpret_cast<R*>(&dst);
+    for (int i = 0; i < kParts; ++i) out[i] = p.part[i];
+  }
+}
+__attribute__((always_inline)) inline void store(vf& dst, const vf& v) { store_parts<rf_alias>(dst, v); }
+__attribute__((always_inline)) inline void store(vi& dst, const vi& v) { store_parts<ri_alias>(dst, v); }
+
 /// A row vector folded to one machine register (the sum of its parts). The backward blend
 /// keeps its ten per-key accumulators register-wide: as 16-lane vectors they took 20 of AVX2's
 /// 16 registers and spilled on every row. With AVX-512 the fold is the vector itself.
@@ -452,11 +473,11 @@ inline void blend_forward_impl(const GaussianView<float>& g, const Projected<flo
           const vi saturates = ok & lt(next_T, splat(float(HS_T_MIN)));
           const vi contributes = ok & ~saturates;
           const vf w = select(contributes, f.alpha * T[r], splat(0.f));
-          rgb[0][r] += c[0] * w;
-          rgb[1][r] += c[1] * w;
-          rgb[2][r] += c[2] * w;
-          depth[r] += z * w;
-          sil[r] += w;
+          store(rgb[0][r], rgb[0][r] + c[0] * w);
+          store(rgb[1][r], rgb[1][r] + c[1] * w);
+          store(rgb[2][r], rgb[2][r] + c[2] * w);
+          store(depth[r], depth[r] + z * w);
+          store(sil[r], sil[r] + w);
           if constexpr (kSB != 0) {
             for (uint32_t bits = lane_bits(contributes); bits; bits &= bits - 1) {
               const int i = __builtin_ctz(bits);
@@ -465,11 +486,11 @@ inline void blend_forward_impl(const GaussianView<float>& g, const Projected<flo
               for (int b = 0; b < SB; ++b) acc[b] += h_blocks[b] * wi;
             }
           }
-          T[r] = select(contributes, next_T, T[r]);
-          last[r] = select_i(contributes, position, last[r]);
-          blended[r] -= contributes;  // masks are -1
+          store(T[r], select(contributes, next_T, T[r]));
+          store(last[r], select_i(contributes, position, last[r]));
+          store(blended[r], blended[r] - contributes);  // masks are -1
           if (any(saturates)) {
-            done[r] |= saturates;
+            store(done[r], done[r] | saturates);
             if (all(done[r])) live_rows &= ~(1u << r);
           }
         }
@@ -667,8 +688,8 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
             q += qs;
           }
           const vf dL_dalpha = select(ok, T_i * q - P[r] * inv_one_minus_alpha, splat(0.f));
-          P[r] += w * q;
-          T[r] = T_i;
+          store(P[r], P[r] + w * q);
+          store(T[r], T_i);
 
           acc_r += fold(w * dl_rgb[0][r]);
           acc_g += fold(w * dl_rgb[1][r]);
