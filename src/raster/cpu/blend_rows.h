@@ -108,8 +108,49 @@ __attribute__((always_inline)) inline V select_parts(vi mask, V a, V b) {
 }
 __attribute__((always_inline)) inline vf select(vi mask, vf a, vf b) { return select_parts<vf, rf>(mask, a, b); }
 __attribute__((always_inline)) inline vi select_i(vi mask, vi a, vi b) { return select_parts<vi, ri>(mask, a, b); }
-/// a < b ? a : b and a > b ? a : b, lane-wise: exactly the x86 min / max instructions (b where
-/// either is NaN), one per register instead of a comparison and a blend.
+// One register's min, max and lane bits: the only places the instruction sets differ.
+/// x < y ? x : y and x > y ? x : y, lane-wise: exactly the x86 min / max instructions (y where
+/// either is NaN), one instruction instead of a comparison and a blend. (AVX-512: the masked
+/// form with every lane set; GCC 12 warns that the unmasked one reads an undefined register.)
+__attribute__((always_inline)) inline rf register_min(rf x, rf y) {
+#if defined(__AVX512F__)
+  return rf(_mm512_mask_min_ps(__m512(x), 0xFFFF, __m512(x), __m512(y)));
+#elif defined(__AVX__)
+  return rf(_mm256_min_ps(__m256(x), __m256(y)));
+#elif defined(__SSE2__)
+  return rf(_mm_min_ps(__m128(x), __m128(y)));
+#else
+  return x < y ? x : y;
+#endif
+}
+__attribute__((always_inline)) inline rf register_max(rf x, rf y) {
+#if defined(__AVX512F__)
+  return rf(_mm512_mask_max_ps(__m512(x), 0xFFFF, __m512(x), __m512(y)));
+#elif defined(__AVX__)
+  return rf(_mm256_max_ps(__m256(x), __m256(y)));
+#elif defined(__SSE2__)
+  return rf(_mm_max_ps(__m128(x), __m128(y)));
+#else
+  return x > y ? x : y;
+#endif
+}
+/// Bit i set where lane i of a register's mask (lanes 0 or -1) is set.
+__attribute__((always_inline)) inline uint32_t register_bits(ri m) {
+#if defined(__AVX512DQ__)
+  return uint32_t(_mm512_movepi32_mask(reinterpret_cast<__m512i>(m)));
+#elif defined(__AVX512F__)
+  return uint32_t(_mm512_test_epi32_mask(reinterpret_cast<__m512i>(m), reinterpret_cast<__m512i>(m)));
+#elif defined(__AVX__)
+  return uint32_t(_mm256_movemask_ps(reinterpret_cast<__m256>(m)));
+#elif defined(__SSE2__)
+  return uint32_t(_mm_movemask_ps(reinterpret_cast<__m128>(m)));
+#else
+  uint32_t bits = 0;
+  for (int i = 0; i < kRegisterLanes; ++i) bits |= uint32_t(m[i] & 1) << i;
+  return bits;
+#endif
+}
+
 template <class Op>
 __attribute__((always_inline)) inline vf per_register(vf a, vf b, Op op) {
   const Parts<rf> x = parts_of<rf>(a), y = parts_of<rf>(b);
@@ -117,96 +158,33 @@ __attribute__((always_inline)) inline vf per_register(vf a, vf b, Op op) {
   for (int i = 0; i < kParts; ++i) out.part[i] = op(x.part[i], y.part[i]);
   return whole_of<vf>(out);
 }
-// (AVX-512: the masked form with every lane set; GCC 12 warns that the unmasked one reads an
-// undefined register.)
 __attribute__((always_inline)) inline vf vmin(vf a, vf b) {
-#if defined(__AVX512F__)
-  return per_register(a, b, [](rf x, rf y) { return rf(_mm512_mask_min_ps(__m512(x), 0xFFFF, __m512(x), __m512(y))); });
-#elif defined(__AVX__)
-  return per_register(a, b, [](rf x, rf y) { return rf(_mm256_min_ps(__m256(x), __m256(y))); });
-#elif defined(__SSE2__)
-  return per_register(a, b, [](rf x, rf y) { return rf(_mm_min_ps(__m128(x), __m128(y))); });
-#else
-  return select(lt(a, b), a, b);
-#endif
+  return per_register(a, b, [](rf x, rf y) { return register_min(x, y); });
 }
 __attribute__((always_inline)) inline vf vmax(vf a, vf b) {
-#if defined(__AVX512F__)
-  return per_register(a, b, [](rf x, rf y) { return rf(_mm512_mask_max_ps(__m512(x), 0xFFFF, __m512(x), __m512(y))); });
-#elif defined(__AVX__)
-  return per_register(a, b, [](rf x, rf y) { return rf(_mm256_max_ps(__m256(x), __m256(y))); });
-#elif defined(__SSE2__)
-  return per_register(a, b, [](rf x, rf y) { return rf(_mm_max_ps(__m128(x), __m128(y))); });
-#else
-  return select(gt(a, b), a, b);
-#endif
+  return per_register(a, b, [](rf x, rf y) { return register_max(x, y); });
 }
-// any / all of a mask (lanes 0 or -1) as one test of the register OR (AND) of its parts: read
-// through memory as eight 64-bit words, the AVX-512 build spent ~20 extract-and-or
-// instructions on each, twice per row of the blends.
+// any / all of a mask as one test of the OR (AND) of its registers: read through memory as
+// eight 64-bit words, the AVX-512 build spent ~20 extract-and-or instructions on each, twice
+// per row of the blends.
 inline bool any(vi mask) {
-#if defined(__AVX512F__)
-  const __m512i m = reinterpret_cast<__m512i>(mask);
-  return _mm512_test_epi32_mask(m, m) != 0;
-#elif defined(__AVX__)
   const Parts<ri> p = parts_of<ri>(mask);
   ri acc = p.part[0];
   for (int i = 1; i < kParts; ++i) acc |= p.part[i];
-  return _mm256_movemask_ps(reinterpret_cast<__m256>(acc)) != 0;
-#elif defined(__SSE2__)
-  const Parts<ri> p = parts_of<ri>(mask);
-  ri acc = p.part[0];
-  for (int i = 1; i < kParts; ++i) acc |= p.part[i];
-  return _mm_movemask_ps(reinterpret_cast<__m128>(acc)) != 0;
-#else
-  uint64_t w[8];
-  std::memcpy(w, &mask, sizeof w);
-  return (w[0] | w[1] | w[2] | w[3] | w[4] | w[5] | w[6] | w[7]) != 0;
-#endif
+  return register_bits(acc) != 0;
 }
 inline bool all(vi mask) {
-#if defined(__AVX512F__)
-  const __m512i m = reinterpret_cast<__m512i>(mask);
-  return _mm512_test_epi32_mask(m, m) == 0xFFFF;
-#elif defined(__AVX__)
   const Parts<ri> p = parts_of<ri>(mask);
   ri acc = p.part[0];
   for (int i = 1; i < kParts; ++i) acc &= p.part[i];
-  return _mm256_movemask_ps(reinterpret_cast<__m256>(acc)) == 0xFF;
-#elif defined(__SSE2__)
-  const Parts<ri> p = parts_of<ri>(mask);
-  ri acc = p.part[0];
-  for (int i = 1; i < kParts; ++i) acc &= p.part[i];
-  return _mm_movemask_ps(reinterpret_cast<__m128>(acc)) == 0xF;
-#else
-  uint64_t w[8];
-  std::memcpy(w, &mask, sizeof w);
-  return (w[0] & w[1] & w[2] & w[3] & w[4] & w[5] & w[6] & w[7]) == ~uint64_t(0);
-#endif
+  return register_bits(acc) == (uint32_t(1) << kRegisterLanes) - 1;
 }
 /// Bit i set where lane i of the mask is set.
 inline uint32_t lane_bits(vi mask) {
-#if defined(__AVX512DQ__)
-  return uint32_t(_mm512_movepi32_mask(reinterpret_cast<__m512i>(mask)));
-#elif defined(__AVX2__)
-  typedef int32_t vi8 __attribute__((vector_size(32)));
-  const vi8 lo = __builtin_shufflevector(mask, mask, 0, 1, 2, 3, 4, 5, 6, 7);
-  const vi8 hi = __builtin_shufflevector(mask, mask, 8, 9, 10, 11, 12, 13, 14, 15);
-  return uint32_t(_mm256_movemask_ps(reinterpret_cast<__m256>(lo))) |
-         uint32_t(_mm256_movemask_ps(reinterpret_cast<__m256>(hi))) << 8;
-#elif defined(__SSE2__)
-  typedef int32_t vi4 __attribute__((vector_size(16)));
+  const Parts<ri> p = parts_of<ri>(mask);
   uint32_t bits = 0;
-  bits |= uint32_t(_mm_movemask_ps(reinterpret_cast<__m128>(vi4(__builtin_shufflevector(mask, mask, 0, 1, 2, 3)))));
-  bits |= uint32_t(_mm_movemask_ps(reinterpret_cast<__m128>(vi4(__builtin_shufflevector(mask, mask, 4, 5, 6, 7))))) << 4;
-  bits |= uint32_t(_mm_movemask_ps(reinterpret_cast<__m128>(vi4(__builtin_shufflevector(mask, mask, 8, 9, 10, 11))))) << 8;
-  bits |= uint32_t(_mm_movemask_ps(reinterpret_cast<__m128>(vi4(__builtin_shufflevector(mask, mask, 12, 13, 14, 15))))) << 12;
+  for (int i = 0; i < kParts; ++i) bits |= register_bits(p.part[i]) << (i * kRegisterLanes);
   return bits;
-#else
-  uint32_t bits = 0;
-  for (int i = 0; i < 16; ++i) bits |= uint32_t(mask[i] & 1) << i;
-  return bits;
-#endif
 }
 /// Semantic channels are blended per (Gaussian, pixel) pair with the lanes running over the
 /// channels, in blocks of 16 (D rounded up): far fewer operations than one row vector per
