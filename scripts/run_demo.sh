@@ -14,6 +14,8 @@ BIN="$BUILD_DIR/bin"
 DEMO_ROOT="$HIERSLAM_ROOT/data/demo"
 OUT="$HIERSLAM_ROOT/runs/demo"
 echo "[hierslam] generating $FRAMES frames of ${WIDTH}x${HEIGHT} into $DEMO_ROOT/room0"
+# A fresh folder: frames left by an earlier, longer demo would not match the new trajectory.
+rm -rf "$DEMO_ROOT/room0"
 "$BIN/hierslam_synth" --out "$DEMO_ROOT" --seq room0 --frames "$FRAMES" --width "$WIDTH" --height "$HEIGHT" --seed 1
 echo "[hierslam] SLAM on it with configs/replica_fast.json"
 rm -rf "$OUT"
