@@ -1,7 +1,12 @@
 #include "losses/gaussian_window.h"
 
+#include <hierslam/error.h>
+
+#include "core/environment.h"
+
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace hierslam::losses_detail {
 
@@ -19,8 +24,110 @@ const std::array<double, 2 * kSsimRadius + 1>& ssim_window() {
   return window;
 }
 
+namespace {
+
+/// dst[x] = sum_t w[t] rows[t][x] for x in [0, n), t = 0..taps-1 in order: the same sum in the
+/// same order per pixel as a loop over the taps (bit for bit). Blocks of output pixels stay in
+/// registers across all taps (one load per tap, one store per block, instead of a load, add
+/// and store of the output per tap), four registers at a time so that four add chains run
+/// side by side; then one register, then pixel by pixel. kLanes: doubles per register.
+template <int kLanes>
+__attribute__((always_inline)) inline void weighted_sum_lanes(const double* const* rows, const double* w,
+                                                              int taps, int n, double* dst) {
+  typedef double reg __attribute__((vector_size(8 * kLanes)));
+  constexpr int kWide = 4 * kLanes;
+  int x = 0;
+  for (; x + kWide <= n; x += kWide) {
+    reg acc[4] = {};
+    for (int t = 0; t < taps; ++t)
+      for (int k = 0; k < 4; ++k) {
+        reg r;
+        std::memcpy(&r, rows[t] + x + k * kLanes, sizeof r);
+        acc[k] += w[t] * r;
+      }
+    for (int k = 0; k < 4; ++k) std::memcpy(dst + x + k * kLanes, &acc[k], sizeof acc[k]);
+  }
+  for (; x + kLanes <= n; x += kLanes) {
+    reg acc = {};
+    for (int t = 0; t < taps; ++t) {
+      reg r;
+      std::memcpy(&r, rows[t] + x, sizeof r);
+      acc += w[t] * r;
+    }
+    std::memcpy(dst + x, &acc, sizeof acc);
+  }
+  for (; x < n; ++x) {
+    double s = 0;
+    for (int t = 0; t < taps; ++t) s += w[t] * rows[t][x];
+    dst[x] = s;
+  }
+}
+
+// One build per instruction set. Without fused multiply-adds (-ffp-contract=off for this file)
+// every variant gives the same bits.
+using WeightedSum = void (*)(const double* const*, const double*, int, int, double*);
+#if defined(__x86_64__) || defined(__i386__)
+#define HS_X86 1
+__attribute__((target("avx512f"))) void weighted_sum_avx512(const double* const* rows, const double* w,
+                                                            int taps, int n, double* dst) {
+  weighted_sum_lanes<8>(rows, w, taps, n, dst);
+}
+__attribute__((target("avx2"))) void weighted_sum_avx2(const double* const* rows, const double* w, int taps,
+                                                       int n, double* dst) {
+  weighted_sum_lanes<4>(rows, w, taps, n, dst);
+}
+#endif
+/// Baseline x86-64 (the name the blends give it; the portable build elsewhere).
+void weighted_sum_sse2(const double* const* rows, const double* w, int taps, int n, double* dst) {
+  weighted_sum_lanes<2>(rows, w, taps, n, dst);
+}
+
+struct Variant {
+  const char* name;
+  bool (*supported)();
+  WeightedSum run;
+};
+constexpr Variant kVariants[] = {
+#if HS_X86
+    {"avx512", [] { return bool(__builtin_cpu_supports("avx512f")); }, weighted_sum_avx512},
+    {"avx2", [] { return bool(__builtin_cpu_supports("avx2")); }, weighted_sum_avx2},
+#endif
+    {"sse2", [] { return true; }, weighted_sum_sse2}};
+bool supported(const Variant& v) {
+#if HS_X86
+  __builtin_cpu_init();
+#endif
+  return v.supported();
+}
+WeightedSum pick(const std::string& name) {
+  for (const Variant& v : kVariants)
+    if (name == v.name && supported(v)) return v.run;
+  throw Error("SIMD variant '" + name + "' of the SSIM filter is not available on this processor");
+}
+/// The one the blends use: HIERSLAM_SIMD when set, else the best the processor runs.
+WeightedSum default_weighted_sum() {
+  static const WeightedSum chosen = [] {
+    if (const std::string asked = env::text("HIERSLAM_SIMD"); !asked.empty()) return pick(asked);
+    for (const Variant& v : kVariants)
+      if (supported(v)) return v.run;
+    return weighted_sum_sse2;
+  }();
+  return chosen;
+}
+
+}  // namespace
+
+std::vector<std::string> gaussian_filter_variants() {
+  std::vector<std::string> names;
+  for (const Variant& v : kVariants)
+    if (supported(v)) names.push_back(v.name);
+  return names;
+}
+
 void gaussian_filter_same(const std::vector<double>& in, int width, int height,
-                          std::vector<double>& out, std::vector<double>& scratch) {
+                          std::vector<double>& out, std::vector<double>& scratch,
+                          const std::string& variant) {
+  const WeightedSum weighted_sum = variant.empty() ? default_weighted_sum() : pick(variant);
   const auto& g = ssim_window();
   const size_t n = static_cast<size_t>(width) * height;
   scratch.resize(n);
@@ -41,29 +148,22 @@ void gaussian_filter_same(const std::vector<double>& in, int width, int height,
     const int interior_begin = std::min(kSsimRadius, width);
     const int interior_end = std::max(interior_begin, width - kSsimRadius);
     for (int x = 0; x < interior_begin; ++x) border(x);
-    // ... inside, all 11 taps are there: added tap by tap over the whole interior, the same sum
-    // in the same order per pixel as a loop over the taps, but vectorized across x (per pixel,
-    // the tap loop ran scalar and was the SSIM loss's largest cost).
-    std::fill(dst + interior_begin, dst + interior_end, 0.0);
-    for (int i = -kSsimRadius; i <= kSsimRadius; ++i) {
-      const double w = g[i + kSsimRadius];
-      const double* shifted = src + i;
-      for (int x = interior_begin; x < interior_end; ++x) dst[x] += w * shifted[x];
-    }
+    // ... inside, all 11 taps are there: the 11 shifted copies of the row, weighted and summed
+    // across x (per pixel, the tap loop ran scalar and was the SSIM loss's largest cost).
+    const double* shifted[2 * kSsimRadius + 1];
+    for (int i = -kSsimRadius; i <= kSsimRadius; ++i) shifted[i + kSsimRadius] = src + interior_begin + i;
+    weighted_sum(shifted, g.data(), 2 * kSsimRadius + 1, interior_end - interior_begin, dst + interior_begin);
     for (int x = interior_end; x < width; ++x) border(x);
   }
 
   // Pass 2, along y: out(x, y) = sum_j g[j] scratch(x, y + j), rows outside [0, height) dropped.
 #pragma omp parallel for schedule(static)
   for (int y = 0; y < height; ++y) {
-    double* dst = out.data() + static_cast<size_t>(y) * width;
-    std::fill(dst, dst + width, 0.0);
     const int j0 = std::max(-kSsimRadius, -y), j1 = std::min(kSsimRadius, height - 1 - y);
-    for (int j = j0; j <= j1; ++j) {
-      const double w = g[j + kSsimRadius];
-      const double* src = scratch.data() + static_cast<size_t>(y + j) * width;
-      for (int x = 0; x < width; ++x) dst[x] += w * src[x];
-    }
+    const double* rows[2 * kSsimRadius + 1];
+    for (int j = j0; j <= j1; ++j) rows[j - j0] = scratch.data() + static_cast<size_t>(y + j) * width;
+    weighted_sum(rows, g.data() + (j0 + kSsimRadius), j1 - j0 + 1, width,
+                 out.data() + static_cast<size_t>(y) * width);
   }
 }
 
