@@ -183,8 +183,13 @@ AlignmentResult align_to_targets(const std::vector<AlignmentTarget>& targets, co
           const double rd = wd * r[0], ri = wc * r[1];
           const double hd = huber_weight(rd, wd * kHuberDepth), hi = huber_weight(ri, wc * kHuberIntensity);
           const Eigen::Matrix<double, 1, 6> jd = wd * J.row(0), ji = wc * J.row(1);
-          // Gauss-Newton with IRLS weights: H += w J^T J, g += w J^T r per residual.
-          s.H.noalias() += hd * jd.transpose() * jd + hi * ji.transpose() * ji;
+          // Gauss-Newton with IRLS weights: H += w J^T J, g += w J^T r per residual; H's upper
+          // triangle only (21 of its 36 entries: the full outer products were a third of the
+          // alignment's time), mirrored once per iteration.
+          for (int a = 0; a < 6; ++a) {
+            const double da = hd * jd[a], ia = hi * ji[a];
+            for (int b = a; b < 6; ++b) s.H(a, b) += da * jd[b] + ia * ji[b];
+          }
           s.g.noalias() += hd * rd * jd.transpose() + hi * ri * ji.transpose();
           s.cost += huber_cost(rd, wd * kHuberDepth) + huber_cost(ri, wc * kHuberIntensity);
           ++s.count;
@@ -194,6 +199,7 @@ AlignmentResult align_to_targets(const std::vector<AlignmentTarget>& targets, co
       for (const RowSums& s : rows) {
         total.H += s.H, total.g += s.g, total.cost += s.cost, total.count += s.count;
       }
+      total.H.triangularView<Eigen::StrictlyLower>() = total.H.transpose();
       result.correspondences = total.count;
       result.cost = total.count ? total.cost / double(total.count) : 0.0;
       if (total.count < kMinCorrespondences) break;
