@@ -349,6 +349,9 @@ void fill_metrics(RunMetrics& metrics, const SlamSystem& slam, const Trajectorie
   // The share of the map the mapping steps optimised (the rest was out of every window view).
   m["mapping_in_view_fraction"] = totals.mapping_in_map ? totals.mapping_in_view / totals.mapping_in_map : 0;
   m["seconds_per_frame"] = totals.wall_seconds / double(N);
+  // Where a frame's time went: tracking (alignment and pose optimisation) and mapping.
+  m["tracking_seconds_per_frame"] = totals.tracking_seconds / double(N);
+  m["mapping_seconds_per_frame"] = totals.mapping_seconds / double(N);
   m["tracking_failures"] = totals.failures;
   m["render_fps"] = e.render_ms.empty() ? 0 : 1000.0 / median(e.render_ms);
   m["peak_rss_mb"] = peak_rss_mb();
