@@ -2,7 +2,7 @@
 
 #include <hierslam/error.h>
 
-#include "core/environment.h"
+#include "core/simd_variants.h"
 
 #include <algorithm>
 #include <cmath>
@@ -83,36 +83,19 @@ void weighted_sum_sse2(const double* const* rows, const double* w, int taps, int
 }
 
 struct Variant {
-  const char* name;
-  bool (*supported)();
+  const char* name;  // as core/simd_variants.h names it
   WeightedSum run;
 };
 constexpr Variant kVariants[] = {
 #if HS_X86
-    {"avx512", [] { return bool(__builtin_cpu_supports("avx512f")); }, weighted_sum_avx512},
-    {"avx2", [] { return bool(__builtin_cpu_supports("avx2")); }, weighted_sum_avx2},
+    {"avx512", weighted_sum_avx512},
+    {"avx2", weighted_sum_avx2},
 #endif
-    {"sse2", [] { return true; }, weighted_sum_sse2}};
-bool supported(const Variant& v) {
-#if HS_X86
-  __builtin_cpu_init();
-#endif
-  return v.supported();
-}
+    {"sse2", weighted_sum_sse2}};
 WeightedSum pick(const std::string& name) {
   for (const Variant& v : kVariants)
-    if (name == v.name && supported(v)) return v.run;
+    if (name == v.name && simd::supported(name)) return v.run;
   throw Error("SIMD variant '" + name + "' of the SSIM filter is not available on this processor");
-}
-/// The one the blends use: HIERSLAM_SIMD when set, else the best the processor runs.
-WeightedSum default_weighted_sum() {
-  static const WeightedSum chosen = [] {
-    if (const std::string asked = env::text("HIERSLAM_SIMD"); !asked.empty()) return pick(asked);
-    for (const Variant& v : kVariants)
-      if (supported(v)) return v.run;
-    return weighted_sum_sse2;
-  }();
-  return chosen;
 }
 
 }  // namespace
@@ -120,14 +103,16 @@ WeightedSum default_weighted_sum() {
 std::vector<std::string> gaussian_filter_variants() {
   std::vector<std::string> names;
   for (const Variant& v : kVariants)
-    if (supported(v)) names.push_back(v.name);
+    if (simd::supported(v.name)) names.push_back(v.name);
   return names;
 }
 
 void gaussian_filter_same(const std::vector<double>& in, int width, int height,
                           std::vector<double>& out, std::vector<double>& scratch,
                           const std::string& variant) {
-  const WeightedSum weighted_sum = variant.empty() ? default_weighted_sum() : pick(variant);
+  // The default is looked up once: gaussian_filter_same runs 24 times a mapping iteration.
+  static const WeightedSum default_sum = pick(simd::default_variant());
+  const WeightedSum weighted_sum = variant.empty() ? default_sum : pick(variant);
   const auto& g = ssim_window();
   const size_t n = static_cast<size_t>(width) * height;
   scratch.resize(n);

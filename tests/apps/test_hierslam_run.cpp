@@ -31,11 +31,12 @@ struct Result {
   std::string out, err;
 };
 
-// Runs hierslam_run with `args` (a shell word list) in `cwd`.
-Result run(const std::string& args, const fs::path& cwd = fs::current_path()) {
+// Runs hierslam_run with `args` (a shell word list) in `cwd`, `env` (NAME=value words) set.
+Result run(const std::string& args, const fs::path& cwd = fs::current_path(), const std::string& env = "") {
   static int n = 0;
   const fs::path log = hierslam::testing::scratch_dir("cli-log-" + std::to_string(n++));
-  const std::string cmd = "cd '" + cwd.string() + "' && '" + std::string(HIERSLAM_BIN_DIR) +
+  const std::string cmd = "cd '" + cwd.string() + "' && " + (env.empty() ? "" : "env " + env + " ") + "'" +
+                          std::string(HIERSLAM_BIN_DIR) +
                           "/hierslam_run' " + args + " --quiet > '" + (log / "out").string() + "' 2> '" +
                           (log / "err").string() + "'";
   const int status = std::system(cmd.c_str());
@@ -157,6 +158,14 @@ TEST(HierslamRun, DecodeNamesTheDecoder) {
   const Result r = run(base_args(out) + " --decode viterbi");
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(contains(r.err, "--decode must be path, path_head or greedy, got 'viterbi'")) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(HierslamRun, ASimdVariantTheProcessorLacksIsAnErrorNamingIt) {
+  const fs::path out = hierslam::testing::scratch_dir("cli-simd") / "run";
+  const Result r = run(base_args(out), fs::current_path(), "HIERSLAM_SIMD=avx9000");
+  EXPECT_NE(r.code, 0);
+  EXPECT_TRUE(contains(r.err, "HIERSLAM_SIMD=avx9000: not available on this processor")) << r.err;
   EXPECT_FALSE(fs::exists(out));
 }
 

@@ -1,8 +1,10 @@
 // The SSIM window's separable filter: every compiled instruction-set variant against a plain
 // loop over the taps, bit for bit (the variants add the same products in the same order).
 #include <gtest/gtest.h>
+#include <hierslam/error.h>
 
 #include <random>
+#include <string>
 #include <vector>
 
 #include "losses/gaussian_window.h"
@@ -62,5 +64,10 @@ TEST(GaussianWindow, EveryVariantMatchesThePlainLoopBitForBit) {
 
 TEST(GaussianWindow, AnUnknownVariantIsAnError) {
   std::vector<double> in(16, 1.0), out, scratch;
-  EXPECT_ANY_THROW(gaussian_filter_same(in, 4, 4, out, scratch, "avx9000"));
+  try {
+    gaussian_filter_same(in, 4, 4, out, scratch, "avx9000");
+    FAIL() << "no error for an unknown variant";
+  } catch (const hierslam::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'avx9000'"), std::string::npos) << e.what();
+  }
 }

@@ -1,7 +1,7 @@
 // The float blends run the row-vectorized kernels of blend_rows.h, compiled once per
 // instruction set; this file picks one at run time.
 #include "raster/cpu/blend_dispatch.h"
-#include "core/environment.h"
+#include "core/simd_variants.h"
 
 #include <cstdlib>
 
@@ -34,14 +34,6 @@ struct Variant {
   decltype(&sse2::backward) backward;
 };
 
-bool supported(const std::string& name) {
-#if HS_HAVE_X86_VARIANTS
-  if (name == "avx512") return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
-  if (name == "avx2") return __builtin_cpu_supports("avx2");
-#endif
-  return name == "sse2";
-}
-
 const std::vector<Variant>& variants() {
   static const std::vector<Variant> all = {
 #if HS_HAVE_X86_VARIANTS
@@ -54,20 +46,12 @@ const std::vector<Variant>& variants() {
 
 const Variant* find(const std::string& name) {
   for (const Variant& v : variants())
-    if (name == v.name && supported(name)) return &v;
+    if (name == v.name && simd::supported(name)) return &v;
   return nullptr;
 }
 
 const Variant*& current() {
-  static const Variant* chosen = [] {
-    if (const std::string asked = env::text("HIERSLAM_SIMD"); !asked.empty()) {
-      if (const Variant* v = find(asked)) return v;
-      throw Error("HIERSLAM_SIMD=" + asked + ": not available on this processor");
-    }
-    for (const Variant& v : variants())
-      if (supported(v.name)) return &v;
-    return &variants().back();
-  }();
+  static const Variant* chosen = find(simd::default_variant());
   return chosen;
 }
 
@@ -76,7 +60,7 @@ const Variant*& current() {
 std::vector<std::string> available_blend_variants() {
   std::vector<std::string> names;
   for (const Variant& v : variants())
-    if (supported(v.name)) names.push_back(v.name);
+    if (simd::supported(v.name)) names.push_back(v.name);
   return names;
 }
 

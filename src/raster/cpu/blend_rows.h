@@ -28,9 +28,8 @@ namespace hierslam::cpu::HS_SIMD_NAMESPACE {
 
 static_assert(HS_TILE_SIZE == 16, "a tile row is 16 lanes");
 
-/// 16 lanes: the semantic channel blocks (below), and a whole tile row where one is gathered.
+/// 16 lanes: the semantic channel blocks (below).
 typedef float vf __attribute__((vector_size(64)));
-typedef int32_t vi __attribute__((vector_size(64)));
 
 /// Buffers of vf, 64-byte aligned: the blends read them with aligned vector moves, and
 /// std::allocator<vf> does not give that alignment in every instruction set's translation unit
