@@ -53,10 +53,17 @@ inline py::array as_array(const py::handle& obj, const std::string& name) {
   return a;
 }
 
+/// A dtype's kind character and item size, read through its Python attributes: pybind11 2.10
+/// (Debian 12's) reads them from numpy's C struct, whose layout numpy 2 changed, and there its
+/// item size comes back wrong (a float64 array was refused as "not float64").
+inline char dtype_kind(const py::dtype& dt) { return py::str(dt.attr("kind")).cast<std::string>().at(0); }
+inline py::ssize_t dtype_itemsize(const py::dtype& dt) { return dt.attr("itemsize").cast<py::ssize_t>(); }
+
 /// Checks that `a` holds float32 or float64 values, else TypeError naming `name`.
 inline void check_float_dtype(const py::array& a, const std::string& name) {
   const py::dtype dt = a.dtype();
-  if (dt.kind() != 'f' || (dt.itemsize() != 4 && dt.itemsize() != 8))
+  const py::ssize_t size = dtype_itemsize(dt);
+  if (dtype_kind(dt) != 'f' || (size != 4 && size != 8))
     throw py::type_error(name + ": expected float32 or float64 values, got dtype " +
                          std::string(py::str(py::handle(dt))));
 }
@@ -170,7 +177,7 @@ inline ImageF image_from(const py::handle& obj, const std::string& name, int cha
 inline ImageI32 labels_from(const py::handle& obj, const std::string& name, int width = -1,
                             int height = -1) {
   py::array a = as_array(obj, name);
-  const char k = a.dtype().kind();
+  const char k = dtype_kind(a.dtype());
   if (k != 'i' && k != 'u')
     throw py::type_error(name + ": expected integer class ids, got dtype " + std::string(py::str(py::handle(a.dtype()))));
   bool ok = a.ndim() == 2 || (a.ndim() == 3 && a.shape(2) == 1);

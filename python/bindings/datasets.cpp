@@ -112,7 +112,7 @@ void init_datasets(py::module_& m) {
       .def("encode",
            [](const ClassTree& t, const py::handle& ids) {
              py::array a = as_array(ids, "Tree.encode: class_ids");
-             const char k = a.dtype().kind();
+             const char k = dtype_kind(a.dtype());
              if (k != 'i' && k != 'u') throw py::type_error("Tree.encode: class_ids: expected integers");
              auto c = py::array_t<int64_t, py::array::c_style | py::array::forcecast>::ensure(a);
              std::vector<py::ssize_t> shape(a.shape(), a.shape() + a.ndim());

@@ -103,7 +103,7 @@ void init_maps(py::module_& m) {
              // Integers are taken as numbers here (add([0, 0, 2], ...)); other non-floats are refused.
              auto num = [&](const py::handle& x) {
                py::array a = np.attr("asarray")(x);
-               const char k = a.dtype().kind();
+               const char k = dtype_kind(a.dtype());
                return (k == 'i' || k == 'u' || k == 'b') ? py::array(a.attr("astype")("float64")) : a;
              };
              auto two = [&](const py::handle& x) { return x.is_none() ? py::object(py::none()) : np.attr("atleast_2d")(num(x)); };
