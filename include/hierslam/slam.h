@@ -40,6 +40,10 @@ struct MappingConfig {
   MappingLearningRates learning_rates;
   /// Weights of the loss (config keys depth_weight, color_weight, ssim_weight, semantic_weight).
   MappingLossWeights loss;
+  /// The semantic loss on about this many pixels of a view per iteration, a fresh random set
+  /// each iteration (the rest of the view gets no semantic loss and no semantic gradient);
+  /// 0: every pixel. Colour and depth always use every pixel.
+  int semantic_pixels = 0;
   // Densification before each mapping step: a Gaussian per pixel with valid depth where the
   // silhouette is below densify_silhouette, or where the render lies behind the observation
   // by more than densify_depth_factor x the median depth error.

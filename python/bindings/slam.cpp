@@ -192,6 +192,8 @@ void init_slam(py::module_& m) {
       .def_readwrite("keyframe_memory_mb", &MappingConfig::keyframe_memory_mb,
                      "MiB of keyframe pixels kept in memory; older keyframes spill to a file (0: no budget).")
       .def_readwrite("window", &MappingConfig::window, "Keyframes optimised together.")
+      .def_readwrite("semantic_pixels", &MappingConfig::semantic_pixels,
+                     "The semantic loss on about this many random pixels of a view per iteration (0: every pixel).")
       .def_readwrite("overlap_pixels", &MappingConfig::overlap_pixels, "Pixels sampled for the overlap test.")
       .def_readwrite("overlap_border", &MappingConfig::overlap_border, "Border kept clear in the overlap test, px.")
       .def_readwrite("densify_silhouette", &MappingConfig::densify_silhouette, "Densify where the silhouette is below this.")

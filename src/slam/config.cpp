@@ -142,6 +142,7 @@ std::map<std::string, Section> schema(SlamConfig& c, Reader& r) {
       {"color_weight", r.number(m.loss.color, 0, 1e6)},
       {"ssim_weight", r.number(m.loss.ssim, 0, 1)},
       {"semantic_weight", r.number(m.loss.semantic, 0, 1e6)},
+      {"semantic_pixels", r.integer(m.semantic_pixels, 0, 1 << 30)},  // 0: every pixel
       {"densify_silhouette", r.number(m.densify_silhouette, 0, 1)},
       {"densify_depth_factor", r.number(m.densify_depth_factor, 0, 1e9)},
       {"prune_opacity", r.number(m.prune_opacity, 0, 1)},

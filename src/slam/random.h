@@ -15,7 +15,7 @@ inline uint64_t splitmix64(uint64_t x) {
 
 class Random {
  public:
-  enum Purpose : uint64_t { kWindowPixels = 1, kWindowChoice = 2, kMappingFrames = 3, kEmbeddings = 4 };
+  enum Purpose : uint64_t { kWindowPixels = 1, kWindowChoice = 2, kMappingFrames = 3, kEmbeddings = 4, kSemanticPixels = 5 };
   Random(uint64_t seed, uint64_t frame, Purpose purpose)
       : state_(splitmix64(splitmix64(seed) ^ splitmix64(frame * 8 + purpose))) {}
   uint64_t next() { return splitmix64(state_++); }

@@ -7,9 +7,39 @@
 
 namespace hierslam::train {
 
+namespace {
+
+// A 32-bit integer hash with good avalanche (the "lowbias32" mixer: xor-shifts and two odd
+// multipliers), cheap on CPUs and in GLSL alike.
+uint32_t mix32(uint32_t x) {
+  x ^= x >> 16;
+  x *= 0x7feb352dU;
+  x ^= x >> 15;
+  x *= 0x846ca68bU;
+  x ^= x >> 16;
+  return x;
+}
+
+}  // namespace
+
+ImageU8 sampled_pixel_mask(int width, int height, int pixels, uint64_t seed, int iteration) {
+  const size_t n = size_t(width) * size_t(height);
+  if (pixels <= 0 || size_t(pixels) >= n) return ImageU8(width, height, 1, 1);
+  // Pixel p is in the set when its hash falls under fraction x 2^32.
+  const uint32_t threshold = uint32_t(double(pixels) / double(n) * 4294967296.0);
+  const uint32_t key = mix32(uint32_t(seed) ^ mix32(uint32_t(seed >> 32) ^ mix32(uint32_t(iteration))));
+  ImageU8 mask(width, height, 1, 0);
+  for (size_t p = 0; p < n; ++p) mask.data[p] = mix32(key ^ uint32_t(p)) < threshold;
+  return mask;
+}
+
 HierarchicalSemanticTerm::HierarchicalSemanticTerm(SemanticTrainer& trainer,
-                                                   const std::vector<const ImageI32*>& labels, double weight)
-    : trainer_(trainer), labels_(labels), weight_(weight), tables_(SemanticLossTables::of(trainer.tree())) {}
+                                                   const std::vector<const ImageI32*>& labels, double weight,
+                                                   int pixels, uint64_t seed)
+    : trainer_(trainer), labels_(labels), weight_(weight), pixels_(pixels), seed_(seed),
+      tables_(SemanticLossTables::of(trainer.tree())) {
+  if (pixels < 0) throw Error("semantic term: semantic_pixels must be >= 0, got " + std::to_string(pixels));
+}
 
 bool HierarchicalSemanticTerm::applies_to(int view) const {
   return view >= 0 && size_t(view) < labels_.size() && labels_[size_t(view)] && !labels_[size_t(view)]->empty();
@@ -17,7 +47,10 @@ bool HierarchicalSemanticTerm::applies_to(int view) const {
 
 double HierarchicalSemanticTerm::host_loss(int iteration, int view, const ImageF& rendered, ImageF* grad) {
   if (!applies_to(view)) throw Error("semantic term: view " + std::to_string(view) + " has no labels");
-  return trainer_.mapping_iteration(iteration, rendered, *labels_[size_t(view)], weight_, grad).total;
+  const ImageI32& labels = *labels_[size_t(view)];
+  if (pixels_ == 0) return trainer_.mapping_iteration(iteration, rendered, labels, weight_, grad).total;
+  const ImageU8 mask = sampled_pixel_mask(labels.width, labels.height, pixels_, seed_, iteration);
+  return trainer_.mapping_iteration(iteration, rendered, labels, weight_, grad, &mask).total;
 }
 
 ImageI32 HierarchicalSemanticTerm::targets(int view, size_t* counted) const {

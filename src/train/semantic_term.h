@@ -58,16 +58,26 @@ class TreeLossForm {
   virtual double step(int iteration, const SemanticTermResult& result) = 0;
 };
 
+/// Iteration `iteration`'s random pixel set of a W x H view: about `pixels` of them (1), the rest
+/// 0; every pixel when `pixels` is 0 or covers the view. Each pixel is drawn on its own from a
+/// hash of (seed, iteration, pixel index), so the set needs no state and any backend can draw
+/// the same one.
+ImageU8 sampled_pixel_mask(int width, int height, int pixels, uint64_t seed, int iteration);
+
 /// The hierarchical semantic loss of `trainer` (its tree, schedule and F) on the views' labels
 /// (label images of class ids, one per view in add_view order; empty = no term on that view),
 /// scaled by the mapping's semantic `weight`. `trainer` and `labels` must outlive it.
+/// With `pixels` > 0 the loss of an iteration counts only sampled_pixel_mask(..., pixels, seed,
+/// iteration)'s pixels; the term then has no tree form (the device loops compute the loss on
+/// every pixel), so every optimizer uses its host form.
 class HierarchicalSemanticTerm final : public SemanticTerm, public TreeLossForm {
  public:
-  HierarchicalSemanticTerm(SemanticTrainer& trainer, const std::vector<const ImageI32*>& labels, double weight);
+  HierarchicalSemanticTerm(SemanticTrainer& trainer, const std::vector<const ImageI32*>& labels, double weight,
+                           int pixels = 0, uint64_t seed = 0);
 
   bool applies_to(int view) const override;
   double host_loss(int iteration, int view, const ImageF& rendered, ImageF* grad) override;
-  TreeLossForm* tree_form() override { return this; }
+  TreeLossForm* tree_form() override { return pixels_ > 0 ? nullptr : this; }
 
   const SemanticLossTables& tables() const override { return tables_; }
   ImageI32 targets(int view, size_t* counted) const override;
@@ -79,6 +89,8 @@ class HierarchicalSemanticTerm final : public SemanticTerm, public TreeLossForm 
   SemanticTrainer& trainer_;
   std::vector<const ImageI32*> labels_;
   double weight_;
+  int pixels_;     // semantic pixels per iteration; 0: every pixel
+  uint64_t seed_;  // of the pixel sets
   SemanticLossTables tables_;
 };
 

@@ -219,6 +219,28 @@ TEST(SlamRun, HierarchicalSemanticsLearnAndResume) {
   EXPECT_EQ(read_file(fs::path(full.out_dir) / "map.ply"), read_file(fs::path(part.out_dir) / "map.ply"));
 }
 
+// mapping.semantic_pixels from a run's config to the semantic term: a quarter of the pixels
+// train F and the embeddings to another result than every pixel does, and still learn.
+TEST(SlamRun, SemanticsOnSampledPixelsLearn) {
+  DatasetOptions opts;
+  opts.max_frames = 2;
+  const auto dataset = open_dataset("replica", sequence_root().string(), "room", opts);
+  SlamConfig config = test_config();
+  const Intrinsics k = dataset->intrinsics();
+  RunOptions every;
+  every.out_dir = hierslam::testing::scratch_dir("slam-sem-every").string();
+  every.semantic_mode = "hier";
+  every.tree_path = std::string(HIERSLAM_SOURCE_DIR) + "/data/trees/replica.json";
+  run_slam(*dataset, config, every);
+  RunOptions sampled = every;
+  sampled.out_dir = hierslam::testing::scratch_dir("slam-sem-sampled").string();
+  config.mapping.semantic_pixels = k.width * k.height / 4;
+  const RunMetrics m = run_slam(*dataset, config, sampled);
+  EXPECT_GT(m.values.at("miou_pct"), 60.0) << "mIoU " << m.values.at("miou_pct");
+  EXPECT_NE(read_file(fs::path(every.out_dir) / "semantic_head.json"),
+            read_file(fs::path(sampled.out_dir) / "semantic_head.json"));
+}
+
 // (Separate from the hierarchical run above so that ctest runs them side by side.)
 TEST(SlamRun, FlatSemanticsAreScoredPerLevelOfTheTree) {
   // Flat mode: one level of 102 channels, scored per level of the same tree by mapping its

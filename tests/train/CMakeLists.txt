@@ -1,6 +1,8 @@
 # Tests of the training layer: the Vulkan device loops and their parts against the host
 # references (they skip without a Vulkan device). The host loops are the references, and are
 # exercised by every slam test.
+# The semantic term's random pixel sets (mapping.semantic_pixels), against the masked loss.
+hierslam_add_test(test_semantic_pixels train test_semantic_pixels.cpp)
 if(HIERSLAM_WITH_VULKAN)
   # The device Adam against the CPU Adam of src/optim (the reference it mirrors).
   hierslam_add_test(test_vulkan_adam train test_vulkan_adam.cpp)

@@ -307,6 +307,7 @@ class MappingConfig:
     map_every: int
     keyframe_every: int
     keyframe_memory_mb: float
+    semantic_pixels: int
     window: int
     overlap_pixels: int
     overlap_border: int

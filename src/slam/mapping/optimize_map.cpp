@@ -49,7 +49,10 @@ MappingStats optimize_views(GaussianMap& map, const std::vector<WindowView>& win
   for (const WindowView& view : window) labels.push_back(&view.labels);
   std::unique_ptr<train::HierarchicalSemanticTerm> term;
   if (render_semantics) {
-    term = std::make_unique<train::HierarchicalSemanticTerm>(*semantics, labels, config.loss.semantic);
+    // A fresh pixel set each iteration of each step (mapping.semantic_pixels).
+    const uint64_t pixel_seed = Random(seed, uint64_t(frame_index), Random::kSemanticPixels).seed();
+    term = std::make_unique<train::HierarchicalSemanticTerm>(*semantics, labels, config.loss.semantic,
+                                                             config.semantic_pixels, pixel_seed);
     setup.semantic = term.get();
   }
   std::unique_ptr<train::MapOptimizer> optimizer = train::make_map_optimizer(map, rasterizer, setup);
