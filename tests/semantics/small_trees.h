@@ -2,9 +2,19 @@
 // Small hand-written trees for the semantics tests.
 #include <hierslam/semantics.h>
 
+#include <random>
 #include <string>
 
 namespace hierslam::testing {
+
+/// A W x H x D embedding image of values uniform in [-2, 2].
+inline ImageF random_semantics(int w, int h, int d, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-2.0f, 2.0f);
+  ImageF img(w, h, d);
+  for (float& v : img.data) v = u(rng);
+  return img;
+}
 
 /// Two top nodes: "a" (children a1, a2) and "b" (child b1). levels [2, 2], D = 4.
 /// Classes: void 0 -> b1, 1 "x" -> a1, 5 "y" -> a2 (sparse ids).

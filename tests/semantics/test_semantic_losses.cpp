@@ -15,18 +15,11 @@
 
 using namespace hierslam;
 using hierslam::testing::numeric_gradient;
+using hierslam::testing::random_semantics;
 using hierslam::testing::small_tree;
 using hierslam::testing::tree_path;
 
 namespace {
-
-ImageF random_semantics(int w, int h, int d, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> u(-2.0f, 2.0f);
-  ImageF img(w, h, d);
-  for (float& v : img.data) v = u(rng);
-  return img;
-}
 
 // Random labels over the tree's classes, with some unknown ids (-1 and an unlisted id).
 ImageI32 random_labels(const ClassTree& tree, int w, int h, unsigned seed) {

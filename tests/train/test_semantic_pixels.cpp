@@ -16,6 +16,7 @@
 
 using namespace hierslam;
 using hierslam::testing::numeric_gradient;
+using hierslam::testing::random_semantics;
 using hierslam::testing::small_tree;
 
 namespace {
@@ -24,14 +25,6 @@ size_t ones(const ImageU8& m) {
   size_t n = 0;
   for (unsigned char v : m.data) n += v != 0;
   return n;
-}
-
-ImageF random_semantics(int w, int h, int d, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> u(-2.0f, 2.0f);
-  ImageF img(w, h, d);
-  for (float& v : img.data) v = u(rng);
-  return img;
 }
 
 ImageI32 random_labels(const ClassTree& tree, int w, int h, unsigned seed) {
