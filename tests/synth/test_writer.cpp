@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include <hierslam/class_list.h>
+#include <hierslam/dataset.h>
 #include <hierslam/synth.h>
 
 #include <nlohmann/json.hpp>
@@ -134,6 +135,22 @@ TEST(SynthWriter, SameOptionsSameBytes) {
   EXPECT_NE(a.at("results/frame000000.jpg"), c.at("results/frame000000.jpg"));
   EXPECT_NE(a.at("results/depth000002.png"), c.at("results/depth000002.png"));
   EXPECT_EQ(a.at("info_semantic.json"), c.at("info_semantic.json"));
+  fs::remove_all(out);
+}
+
+TEST(SynthWriter, AShorterSequenceRemovesTheFramesOfALongerOneInItsFolder) {
+  const fs::path out = hierslam::testing::scratch_dir("synth-shorter");
+  write_synth_sequence(tiny(1, 4), out.string(), "s", false);
+  std::ofstream(out / "s" / "results" / "notes.txt") << "kept";  // not a frame: stays
+  write_synth_sequence(tiny(1, 2), out.string(), "s", false);
+  const auto files = all_files(out / "s");
+  EXPECT_EQ(files.size(), 3u + 3 * 2 + 1);
+  EXPECT_TRUE(files.count("results/frame000001.jpg"));
+  EXPECT_FALSE(files.count("results/frame000002.jpg"));
+  EXPECT_FALSE(files.count("results/depth000003.png"));
+  EXPECT_FALSE(files.count("semantic_class/semantic_class_2.png"));
+  EXPECT_TRUE(files.count("results/notes.txt"));
+  EXPECT_EQ(open_dataset("replica", out.string(), "s")->size(), 2u);
   fs::remove_all(out);
 }
 
