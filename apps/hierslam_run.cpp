@@ -184,9 +184,11 @@ int main(int argc, char** argv) {
     }
     // Runs saved before --decode existed decoded greedily.
     const std::string decode = pick("--decode", "decode", run_args.empty() ? "path_head" : "greedy");
-    if (decode != "path" && decode != "path_head" && decode != "greedy")
-      args.fail("--decode must be path, path_head or greedy, got '" + decode + "'");
-    options.decoder = tree_decoder(decode);
+    try {
+      options.decoder = tree_decoder(decode);  // the library's list of decoders
+    } catch (const Error& e) {
+      args.fail(std::string("--decode: ") + e.what());
+    }
     options.backend = pick("--backend", "backend", "cpu");
     if (options.backend == "auto") {
       // Decide here, so that the log, the metrics and a resumed run name the backend used.

@@ -157,7 +157,7 @@ TEST(HierslamRun, DecodeNamesTheDecoder) {
   const fs::path out = hierslam::testing::scratch_dir("cli-decode") / "run";
   const Result r = run(base_args(out) + " --decode viterbi");
   EXPECT_EQ(r.code, 2);
-  EXPECT_TRUE(contains(r.err, "--decode must be path, path_head or greedy, got 'viterbi'")) << r.err;
+  EXPECT_TRUE(contains(r.err, "--decode: tree decoder 'viterbi' (choose path, path_head or greedy)")) << r.err;
   EXPECT_FALSE(fs::exists(out));
 }
 
