@@ -14,6 +14,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "io/dataset_common.h"
+
 namespace hierslam {
 namespace {
 
@@ -107,24 +109,17 @@ std::string info_semantic_json(const std::vector<ClassInfo>& classes) {
   return j.dump(2) + "\n";
 }
 
-// Removes the files of `dir` named prefix<number>suffix with number >= frames: what an earlier,
-// longer sequence left in the folder (the Replica reader would take them as frames without poses).
+// Removes the files of `dir` named prefix<number>suffix (as the dataset readers find frames) with
+// number >= frames: what an earlier, longer sequence left in the folder (the Replica reader
+// would take them as frames without poses).
 void remove_frames_from(const fs::path& dir, const std::string& prefix, const std::string& suffix, int frames) {
-  std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    const std::string name = entry.path().filename().string();
-    if (name.size() <= prefix.size() + suffix.size() || name.compare(0, prefix.size(), prefix) != 0 ||
-        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
-      continue;
-    const std::string digits = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
-    if (digits.size() > 9 || !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
-      continue;
-    if (std::stoi(digits) < frames) continue;
-    if (!fs::remove(entry.path(), ec) || ec)
-      throw Error(entry.path().string() + ": cannot remove this frame of an earlier, longer sequence (" +
+  for (const io::NumberedFile& file : io::numbered_files(dir, prefix, suffix)) {
+    if (file.number < frames) continue;
+    std::error_code ec;
+    if (!fs::remove(file.path, ec) || ec)
+      throw Error(file.path.string() + ": cannot remove this frame of an earlier, longer sequence (" +
                   ec.message() + ")");
   }
-  if (ec) throw Error(dir.string() + ": cannot list the folder (" + ec.message() + ")");
 }
 
 void report_progress(int done, int total, double seconds) {
