@@ -60,6 +60,8 @@ int main(int argc, char** argv) {
   args.option("--pose", "\"tx ty tz qx qy qz qw\"",
               "camera-to-world pose for --scene (default: identity)");
   args.option("--semantic-dims", "D", "semantic channels (synthetic maps; a saved map has its own)", "0");
+  args.option("--semantic-pixels", "N",
+              "semantic channels blended on about N random pixels (RasterSettings::semantic_pixels; 0: all)", "0");
   args.option("--backend", "LIST", "backends to time, comma separated: cpu, vulkan, vulkan:<device>, auto", "cpu");
   args.option("--simd", "LIST", "cpu backend: SIMD variants of the blends to time, comma separated "
               "(avx512, avx2, sse2; default: the one in use)", "");
@@ -74,6 +76,8 @@ int main(int argc, char** argv) {
   int threads = int(args.get_int("--threads"));
   if (W < 16 || H < 16 || W > 16384 || H > 16384) args.fail("--width/--height must be in 16..16384");
   if (D < 0 || D > 4096) args.fail("--semantic-dims must be in 0..4096");
+  const long long semantic_pixels = args.get_int("--semantic-pixels");
+  if (semantic_pixels < 0 || semantic_pixels > (1 << 30)) args.fail("--semantic-pixels must be in 0..2^30");
   if (repeat < 1) args.fail("--repeat must be at least 1");
   if (threads <= 0) threads = omp_get_max_threads();
   if (args.has("--scene") && args.has("--synthetic")) args.fail("--scene and --synthetic exclude each other");
@@ -100,6 +104,7 @@ int main(int argc, char** argv) {
 
     RasterSettings settings;
     settings.threads = threads;
+    settings.semantic_pixels.pixels = int(semantic_pixels);
     // One run per (backend, SIMD variant): the variants are the cpu backend's only.
     std::vector<std::pair<std::string, std::string>> runs;
     const std::vector<std::string> simd =
@@ -143,11 +148,11 @@ int main(int argc, char** argv) {
       const double f = cli::median(fwd_ms);
       std::printf(
           "{\"backend\": \"%s\", \"simd\": \"%s\", \"threads\": %d, \"gaussians\": %zu, \"pixels\": %d, "
-          "\"semantic_dims\": %d, \"intersections\": %zu, \"pairs\": %zu, \"forward_ms\": %.3f, "
+          "\"semantic_dims\": %d, \"semantic_pixels\": %d, \"intersections\": %zu, \"pairs\": %zu, \"forward_ms\": %.3f, "
           "\"backward_ms\": %.3f, \"pairs_per_s\": %.4g, \"project_ms\": %.3f, \"sort_ms\": %.3f, "
           "\"blend_ms\": %.3f, \"backward_blend_ms\": %.3f, \"backward_project_ms\": %.3f, "
           "\"repeat\": %d}\n",
-          raster->name().c_str(), variant.c_str(), threads, map.size(), W * H, map.semantic_dims(), stats.intersections,
+          raster->name().c_str(), variant.c_str(), threads, map.size(), W * H, map.semantic_dims(), settings.semantic_pixels.pixels, stats.intersections,
           stats.pairs, f, cli::median(bwd_ms), double(stats.pairs) / (f / 1000.0), cli::median(project_ms),
           cli::median(sort_ms), cli::median(blend_ms), cli::median(bblend_ms), cli::median(bproject_ms), repeat);
       std::fflush(stdout);

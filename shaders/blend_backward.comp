@@ -41,7 +41,7 @@
 #extension GL_EXT_shader_atomic_float : require
 #endif
 
-#include "raster_constants.h"
+#include "common.glsl"
 #include "splat.glsl"
 
 #define HS_BATCH 128
@@ -85,6 +85,7 @@ layout(push_constant) uniform Push {
   uint pass;       // this dispatch's window of keys, counted from the back of each list
   uint pass_keys;  // keys per window (0xffffffff: the whole list in one pass)
   uint last_pass;  // 1: no pass follows (pixel_state is not written)
+  uint semantic_key, semantic_threshold;  // the semantic pixel set (common.glsl)
 } pc;
 
 shared uint s_ids[HS_BATCH];     // Gaussian index
@@ -146,6 +147,8 @@ void main() {
     if (pc.has_silhouette != 0) dl_sil = grad_silhouette[pixel];
   }
   const uint sem_at = pixel * pc.semantic_dims;  // this pixel's semantic gradients
+  // Only the semantic pixel set's gradients are read (the forward blended semantics there).
+  const uint grad_dims = hs_semantic_pixel(pc.semantic_key, pc.semantic_threshold, pixel) ? pc.grad_dims : 0u;
 
   // Keys past every pixel's last contributor touch nothing (their records are zero).
   if (lid == 0) s_tile_last = 0;
@@ -198,7 +201,7 @@ void main() {
         w = f.alpha * T_i;
         // q = sum_k dL/dO_k f_k; the semantic part is a dot product.
         float q = dl_r * c.x + dl_g * c.y + dl_b * c.z + dl_depth * uvoz.w + dl_sil;
-        for (uint d = 0; d < pc.grad_dims; ++d)
+        for (uint d = 0; d < grad_dims; ++d)
           q += grad_semantics[sem_at + d] * semantics[h_at + d];
         const float dL_dalpha = T_i * q - P / one_minus_alpha;
         P += w * q;
@@ -224,6 +227,9 @@ void main() {
       // Sum over the tile's pixels. subgroupAny is uniform in the subgroup, so the
       // subgroup operations inside run with the whole subgroup active.
       const bool any_ok = subgroupAny(ok);
+      // Whether a pixel of the subgroup has semantics to add (uniform; false for most keys when
+      // the semantic pixel set is sparse: their semantic reductions are skipped).
+      const bool any_semantic = subgroupAny(ok && grad_dims != 0u);
 #if defined(HS_RECORDS)
       const uint rec_at = s_slot[j] * RW;
       for (uint c0 = 0; c0 < RW; c0 += HS_REDUCE_CHANNELS) {
@@ -232,10 +238,10 @@ void main() {
           const uint ch = c0 + i;
           if (i < n) {  // uniform
             float s = 0.0;
-            if (any_ok) {
+            if (ch < HS_RECORD_FIXED ? any_ok : any_semantic) {
               float v = 0.0;
               if (ch < HS_RECORD_FIXED) v = part[ch];
-              else if (ok && ch - HS_RECORD_FIXED < pc.grad_dims)
+              else if (ok && ch - HS_RECORD_FIXED < grad_dims)
                 v = w * grad_semantics[sem_at + ch - HS_RECORD_FIXED];
               s = subgroupAdd(v);
             }
@@ -265,13 +271,13 @@ void main() {
         if (subgroupElect())
           [[unroll]] for (int ch = 0; ch < HS_RECORD_FIXED; ++ch)
             if (sum[ch] != 0.0) accumulate(acc_at + ch, sum[ch]);
-        for (uint d = 0; d < pc.grad_dims; d += 4) {
+        for (uint d = 0; any_semantic && d < pc.grad_dims; d += 4) {
           vec4 v = vec4(0.0);
-          if (ok) {
+          if (ok && grad_dims != 0u) {
             v.x = w * grad_semantics[sem_at + d];
-            if (d + 1 < pc.grad_dims) v.y = w * grad_semantics[sem_at + d + 1];
-            if (d + 2 < pc.grad_dims) v.z = w * grad_semantics[sem_at + d + 2];
-            if (d + 3 < pc.grad_dims) v.w = w * grad_semantics[sem_at + d + 3];
+            if (d + 1 < grad_dims) v.y = w * grad_semantics[sem_at + d + 1];
+            if (d + 2 < grad_dims) v.z = w * grad_semantics[sem_at + d + 2];
+            if (d + 3 < grad_dims) v.w = w * grad_semantics[sem_at + d + 3];
           }
           const vec4 s = subgroupAdd(v);
           if (subgroupElect()) {

@@ -3,7 +3,8 @@
 // one workgroup per 16x16 tile, one invocation per pixel, front to back over the tile's
 // depth-sorted list, staged in shared memory in batches of 256 keys (one load per invocation).
 //
-// Per pixel: C = sum c_i a_i T_i, D = sum z_i a_i T_i, S = sum a_i T_i, H = sum h_i a_i T_i,
+// Per pixel: C = sum c_i a_i T_i, D = sum z_i a_i T_i, S = sum a_i T_i, H = sum h_i a_i T_i
+// (H at the pixels of the semantic pixel set alone, 0 elsewhere),
 // T_{i+1} = T_i (1 - a_i); a Gaussian that would take T below 1e-4 is not blended and ends the
 // pixel. last_index = position (1-based) in the tile list of the last Gaussian blended, as on
 // the CPU. The footprint rule is splat.glsl's, shared with blend_backward.
@@ -48,6 +49,7 @@ layout(push_constant) uniform Push {
   uint semantic_dims;  // D of the map (stride of `semantics`)
   uint window_begin, window_end;  // key positions in the tile list blended by this dispatch
   uint first_window, last_window;
+  uint semantic_key, semantic_threshold;  // the semantic pixel set (common.glsl)
 } pc;
 
 // 52 bytes per key, 13 KiB per batch: inside the 16 KiB of shared memory every device has.
@@ -66,7 +68,9 @@ void main() {
   const uint py = gl_WorkGroupID.y * HS_TILE_SIZE + gl_LocalInvocationID.y;
   const bool in_image = px < pc.width && py < pc.height;
   const uint pixel = py * pc.width + px;
+  // Semantic channels are written everywhere (0 outside the set) and blended in the set.
   const uint D = pc.render_dims;
+  const bool semantic_pixel = hs_semantic_pixel(pc.semantic_key, pc.semantic_threshold, pixel);
   const uint list_begin = tile_ranges[2 * tile], list_end = tile_ranges[2 * tile + 1];
   const uint begin = list_begin + min(pc.window_begin, list_end - list_begin);
   const uint end = list_begin + min(pc.window_end, list_end - list_begin);
@@ -135,7 +139,7 @@ void main() {
       b += gb.y * w;
       depth += uvoz.w * w;
       sil += w;
-      if (D != 0u) {
+      if (D != 0u && semantic_pixel) {
         // Four channels per iteration: fewer loop iterations (lavapipe's limit, see above).
         const uint h = s_gauss[j] * pc.semantic_dims, o = pixel * D;
         uint d = 0u;

@@ -16,4 +16,18 @@
 #define HS_SORT_ITEMS 16u
 #define HS_SORT_BLOCK (256u * HS_SORT_ITEMS)
 
+// The semantic pixel set (src/raster/semantic_pixels.h, the same hash): pixel index y W + x is
+// in it when mix32(key ^ index) < threshold; threshold 0 stands for every pixel.
+uint hs_mix32(uint x) {
+  x ^= x >> 16;
+  x *= 0x7feb352du;
+  x ^= x >> 15;
+  x *= 0x846ca68bu;
+  x ^= x >> 16;
+  return x;
+}
+bool hs_semantic_pixel(uint key, uint threshold, uint pixel) {
+  return threshold == 0u || hs_mix32(key ^ pixel) < threshold;
+}
+
 #endif

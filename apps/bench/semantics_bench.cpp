@@ -1,15 +1,17 @@
 // hierslam_bench semantics: the cost of the semantic modes, measured in one process so that the
 // ratios compare like with like on a shared machine. For each repetition and each mode (none,
-// flat, hier, interleaved), a fresh SlamSystem seeds its map from frame 0 of a generated room,
+// flat, hier; --modes picks some), a fresh SlamSystem seeds its map from frame 0 of a generated room,
 // runs one mapping step of --iterations iterations, then tracks frame 1. Reports medians per
 // mode and the ratios the semantics issue targets.
 #include "bench/semantics_bench.h"
 
 #include <omp.h>
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -42,8 +44,13 @@ int run_semantics_bench(int argc, char** argv) {
   args.command({"semantics"}, "semantics: time the semantic modes");
   add_step_options(args);
   args.option("--tree", "FILE", "class tree (hier; flat takes its leaves)", "data/trees/replica.json");
+  args.option("--modes", "LIST", "comma-separated modes to time, of none, flat and hier", "none,flat,hier");
+  args.option("--semantic-pixels", "N",
+              "semantic loss pixels per iteration (mapping.semantic_pixels; -1: the config's)", "-1");
   args.parse(argc, argv);
   const StepOptions o = read_step_options(args);
+  const long long semantic_pixels = args.get_int("--semantic-pixels");
+  if (semantic_pixels < -1 || semantic_pixels > (1 << 30)) args.fail("--semantic-pixels must be -1 or in 0..2^30");
   const int W = o.width, H = o.height, iterations = o.iterations, repeat = o.repeat;
 
   try {
@@ -51,6 +58,7 @@ int run_semantics_bench(int argc, char** argv) {
     const ClassTree flat = ClassTree::flat(tree.class_list(), tree.name() + "-flat");
     SlamConfig config = load_slam_config(o.config);
     config.mapping.first_frame_iterations = iterations;
+    if (semantic_pixels >= 0) config.mapping.semantic_pixels = int(semantic_pixels);
 
     SynthOptions so;
     so.width = W, so.height = H, so.frames = 30, so.seed = o.seed;
@@ -58,7 +66,15 @@ int run_semantics_bench(int argc, char** argv) {
     const SynthScene scene(so);
     const Frame first = scene.frame(0), second = scene.frame(1);
 
-    const std::vector<std::string> modes = {"none", "flat", "hier"};
+    std::vector<std::string> modes;
+    {
+      std::stringstream list(args.get("--modes"));
+      for (std::string m; std::getline(list, m, ',');) {
+        if (m != "none" && m != "flat" && m != "hier") args.fail("--modes: unknown mode '" + m + "' (none, flat, hier)");
+        modes.push_back(m);
+      }
+      if (modes.empty()) args.fail("--modes: no mode given");
+    }
     std::map<std::string, ModeTimes> times;
     for (int r = 0; r < repeat; ++r) {
       for (const std::string& mode : modes) {
@@ -81,19 +97,24 @@ int run_semantics_bench(int argc, char** argv) {
     for (const std::string& mode : modes) {
       const ModeTimes& t = times[mode];
       std::printf("{\"mode\": \"%s\", \"semantic_dims\": %d, \"classes\": %zu, \"gaussians\": %zu, "
-                  "\"pixels\": %d, \"mapping_ms_per_iter\": %.2f, \"tracking_ms_per_iter\": %.2f, "
-                  "\"semantic_bytes\": %zu, \"threads\": %d, \"repeat\": %d}\n",
-                  mode.c_str(), t.dims, tree.classes().size(), t.gaussians, W * H,
+                  "\"pixels\": %d, \"semantic_pixels\": %d, \"mapping_ms_per_iter\": %.2f, "
+                  "\"tracking_ms_per_iter\": %.2f, \"semantic_bytes\": %zu, \"threads\": %d, \"repeat\": %d}\n",
+                  mode.c_str(), t.dims, tree.classes().size(), t.gaussians, W * H, config.mapping.semantic_pixels,
                   cli::median(t.mapping_ms), cli::median(t.tracking_ms), t.semantic_bytes,
                   omp_get_max_threads(), repeat);
     }
     const auto med = [&](const std::string& m, bool mapping) {
-      return cli::median(mapping ? times[m].mapping_ms : times[m].tracking_ms);
+      const ModeTimes& t = times[m];  // NaN (printed nan) for a mode not timed
+      if (t.mapping_ms.empty()) return std::nan("");
+      return cli::median(mapping ? t.mapping_ms : t.tracking_ms);
     };
-    std::printf("{\"hier_over_flat_mapping\": %.3f, \"hier_over_flat_storage\": %.3f, "
+    std::printf("{\"hier_over_flat_mapping\": %.3f, \"hier_over_none_mapping\": %.3f, "
+                "\"hier_over_flat_storage\": %.3f, "
                 "\"hier_over_none_tracking\": %.3f, \"flat_over_none_tracking\": %.3f}\n",
-                med("hier", true) / med("flat", true),
-                double(times["hier"].semantic_bytes) / double(std::max<size_t>(1, times["flat"].semantic_bytes)),
+                med("hier", true) / med("flat", true), med("hier", true) / med("none", true),
+                times["flat"].semantic_bytes && times["hier"].semantic_bytes
+                    ? double(times["hier"].semantic_bytes) / double(times["flat"].semantic_bytes)
+                    : std::nan(""),
                 med("hier", false) / med("none", false), med("flat", false) / med("none", false));
   } catch (const std::exception& e) {
     std::cerr << "hierslam_bench semantics: " << e.what() << "\n";

@@ -19,9 +19,22 @@
 
 namespace hierslam {
 
+/// A random subset of the pixels for the semantic channels (mapping.semantic_pixels): about
+/// `pixels` of the view's pixels, each drawn on its own from a hash of (seed, iteration, pixel
+/// index), a fresh set for each iteration. 0 (or a count covering the view) is every pixel.
+struct SemanticPixelSample {
+  int pixels = 0;
+  uint64_t seed = 0;
+  int iteration = 0;
+};
+
 struct RasterSettings {
   /// Render the D semantic channels (tracking needs none of them).
   bool render_semantics = true;
+  /// Blend the semantic channels only at these pixels: elsewhere forward() leaves them 0 and
+  /// backward() reads no semantic gradient there (a loss on the set alone loses nothing). The
+  /// colour, depth and silhouette are rendered everywhere. Every backend draws the same set.
+  SemanticPixelSample semantic_pixels;
   /// Gaussians closer than this (camera-space z, metres) are culled.
   float near_plane = 0.05f;
   /// OpenMP threads; 0 uses the OpenMP default.

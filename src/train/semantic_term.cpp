@@ -5,31 +5,14 @@
 
 #include <hierslam/error.h>
 
+#include "raster/semantic_pixels.h"
+
 namespace hierslam::train {
 
-namespace {
-
-// A 32-bit integer hash with good avalanche (the "lowbias32" mixer: xor-shifts and two odd
-// multipliers), cheap on CPUs and in GLSL alike.
-uint32_t mix32(uint32_t x) {
-  x ^= x >> 16;
-  x *= 0x7feb352dU;
-  x ^= x >> 15;
-  x *= 0x846ca68bU;
-  x ^= x >> 16;
-  return x;
-}
-
-}  // namespace
-
 ImageU8 sampled_pixel_mask(int width, int height, int pixels, uint64_t seed, int iteration) {
-  const size_t n = size_t(width) * size_t(height);
-  if (pixels <= 0 || size_t(pixels) >= n) return ImageU8(width, height, 1, 1);
-  // Pixel p is in the set when its hash falls under fraction x 2^32.
-  const uint32_t threshold = uint32_t(double(pixels) / double(n) * 4294967296.0);
-  const uint32_t key = mix32(uint32_t(seed) ^ mix32(uint32_t(seed >> 32) ^ mix32(uint32_t(iteration))));
+  const raster::SemanticPixelSet set = raster::SemanticPixelSet::of({pixels, seed, iteration}, width, height);
   ImageU8 mask(width, height, 1, 0);
-  for (size_t p = 0; p < n; ++p) mask.data[p] = mix32(key ^ uint32_t(p)) < threshold;
+  for (size_t p = 0; p < mask.data.size(); ++p) mask.data[p] = set.contains(uint32_t(p));
   return mask;
 }
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <hierslam/image.h>
+#include <hierslam/rasterizer.h>
 #include <hierslam/semantics.h>
 
 #include "semantics/loss_tables.h"
@@ -37,6 +38,12 @@ class SemanticTerm {
   /// The host form: in iteration `iteration` (counted from 0 within the mapping step), the
   /// term's loss on view `view`'s rendered channels (W x H x D), dL/d(rendered) into `grad`.
   virtual double host_loss(int iteration, int view, const ImageF& rendered, ImageF* grad) = 0;
+  /// The pixels iteration `iteration`'s loss reads (every pixel by default): the optimizer
+  /// renders the semantic channels there alone (RasterSettings::semantic_pixels).
+  virtual SemanticPixelSample pixel_sample(int iteration) const {
+    (void)iteration;
+    return {};
+  }
   /// The tree form, when the term is the hierarchical loss of a tree (null otherwise: an
   /// optimizer then uses the host form).
   virtual TreeLossForm* tree_form() { return nullptr; }
@@ -58,18 +65,17 @@ class TreeLossForm {
   virtual double step(int iteration, const SemanticTermResult& result) = 0;
 };
 
-/// Iteration `iteration`'s random pixel set of a W x H view: about `pixels` of them (1), the rest
-/// 0; every pixel when `pixels` is 0 or covers the view. Each pixel is drawn on its own from a
-/// hash of (seed, iteration, pixel index), so the set needs no state and any backend can draw
-/// the same one.
+/// Iteration `iteration`'s random pixel set of a W x H view as an image: about `pixels` of them
+/// (1), the rest 0; every pixel when `pixels` is 0 or covers the view. Each pixel is drawn on
+/// its own from a hash of (seed, iteration, pixel index) (raster/semantic_pixels.h), so the set
+/// needs no state and every backend draws the same one.
 ImageU8 sampled_pixel_mask(int width, int height, int pixels, uint64_t seed, int iteration);
 
 /// The hierarchical semantic loss of `trainer` (its tree, schedule and F) on the views' labels
 /// (label images of class ids, one per view in add_view order; empty = no term on that view),
 /// scaled by the mapping's semantic `weight`. `trainer` and `labels` must outlive it.
 /// With `pixels` > 0 the loss of an iteration counts only sampled_pixel_mask(..., pixels, seed,
-/// iteration)'s pixels; the term then has no tree form (the device loops compute the loss on
-/// every pixel), so every optimizer uses its host form.
+/// iteration)'s pixels (pixel_sample(iteration)).
 class HierarchicalSemanticTerm final : public SemanticTerm, public TreeLossForm {
  public:
   HierarchicalSemanticTerm(SemanticTrainer& trainer, const std::vector<const ImageI32*>& labels, double weight,
@@ -77,7 +83,8 @@ class HierarchicalSemanticTerm final : public SemanticTerm, public TreeLossForm 
 
   bool applies_to(int view) const override;
   double host_loss(int iteration, int view, const ImageF& rendered, ImageF* grad) override;
-  TreeLossForm* tree_form() override { return pixels_ > 0 ? nullptr : this; }
+  SemanticPixelSample pixel_sample(int iteration) const override { return {pixels_, seed_, iteration}; }
+  TreeLossForm* tree_form() override { return this; }
 
   const SemanticLossTables& tables() const override { return tables_; }
   ImageI32 targets(int view, size_t* counted) const override;

@@ -227,3 +227,72 @@ TEST(CpuForward, EveryCompiledVariantMatchesBruteForce) {
     EXPECT_NE(std::string(e.what()).find("sse2"), std::string::npos) << e.what();
   }
 }
+
+TEST(CpuForward, SemanticsOnSampledPixelsOnlyInEveryCompiledVariant) {
+  // RasterSettings::semantic_pixels: the semantic channels at the set's pixels are those of the
+  // full render, 0 elsewhere; colour, depth, silhouette and the blend record do not change. One
+  // and two blocks of 16 channels, the double reference and every float variant.
+  for (const int D : {3, 20}) {
+    SCOPED_TRACE("D " + std::to_string(D));
+    const RandomScene ds = rounded(make_random_scene(13, 900, 75, 53, D));
+    const auto set = raster::SemanticPixelSet::of({75 * 53 / 4, 9, 2}, 75, 53);
+    size_t in_set = 0;
+    for (uint32_t p = 0; p < 75 * 53; ++p) in_set += set.contains(p);
+    ASSERT_GT(in_set, size_t(75 * 53 / 6));
+    ASSERT_LT(in_set, size_t(75 * 53 / 3));
+
+    const auto check = [&](const auto& full, const auto& sampled, double tolerance) {
+      EXPECT_EQ(sampled.color.data, full.color.data);
+      EXPECT_EQ(sampled.depth.data, full.depth.data);
+      EXPECT_EQ(sampled.silhouette.data, full.silhouette.data);
+      EXPECT_EQ(sampled.final_T.data, full.final_T.data);
+      EXPECT_EQ(sampled.last_index.data, full.last_index.data);
+      ASSERT_EQ(sampled.semantics.channels, D);
+      int wrong = 0, nonzero = 0;
+      for (int y = 0; y < 53; ++y)
+        for (int x = 0; x < 75; ++x)
+          for (int d = 0; d < D; ++d) {
+            const double want = set.contains(uint32_t(y * 75 + x)) ? double(full.semantics.at(x, y, d)) : 0.0;
+            const double got = sampled.semantics.at(x, y, d);
+            wrong += std::abs(got - want) > tolerance * (1 + std::abs(want));
+            nonzero += got != 0;
+          }
+      EXPECT_EQ(wrong, 0);
+      EXPECT_GT(nonzero, int(in_set) * D / 2) << "the set's pixels were not rendered";
+    };
+
+    cpu::ForwardState<double> state;
+    cpu::ForwardImages<double> full, sampled;
+    cpu::render_forward(ds.view(), ds.cam, true, 2, state, full);
+    cpu::render_forward(ds.view(), ds.cam, true, 2, state, sampled, set);
+    check(full, sampled, 0.0);  // the same sums in the same order
+
+    const std::string chosen = cpu::blend_variant();
+    for (const std::string& variant : cpu::available_blend_variants()) {
+      SCOPED_TRACE(variant);
+      cpu::set_blend_variant(variant);
+      const FloatScene fs(ds);
+      cpu::ForwardState<float> fstate;
+      cpu::ForwardImages<float> ffull, fsampled;
+      cpu::render_forward(fs.view(), fs.cam, true, 2, fstate, ffull);
+      cpu::render_forward(fs.view(), fs.cam, true, 2, fstate, fsampled, set);
+      check(ffull, fsampled, 1e-6);
+    }
+    cpu::set_blend_variant(chosen);
+  }
+}
+
+TEST(CpuForward, SemanticPixelSetDrawsAboutTheCountAsked) {
+  const auto every = raster::SemanticPixelSet::of({0, 1, 0}, 100, 80);
+  EXPECT_TRUE(every.every_pixel());
+  EXPECT_TRUE(raster::SemanticPixelSet::of({8000, 1, 0}, 100, 80).every_pixel());  // covers the view
+  const auto a = raster::SemanticPixelSet::of({800, 1, 0}, 100, 80);
+  const auto b = raster::SemanticPixelSet::of({800, 1, 1}, 100, 80);  // the next iteration
+  size_t in_a = 0, in_both = 0;
+  for (uint32_t p = 0; p < 8000; ++p) {
+    in_a += a.contains(p);
+    in_both += a.contains(p) && b.contains(p);
+  }
+  EXPECT_NEAR(double(in_a), 800.0, 120.0);
+  EXPECT_LT(in_both, size_t(200)) << "consecutive iterations should draw nearly independent sets";
+}

@@ -47,18 +47,20 @@ double dot(const Image<double>& w, const Image<double>& out) {
   return sum;
 }
 
-double loss(const RandomScene& s, const LossWeights& w) {
+// `semantic_pixels`: the pixels whose semantic channels are rendered (and so in the loss).
+double loss(const RandomScene& s, const LossWeights& w, const raster::SemanticPixelSet& semantic_pixels = {}) {
   cpu::ForwardState<double> state;
   cpu::ForwardImages<double> im;
-  cpu::render_forward(s.view(), s.cam, true, 1, state, im);
+  cpu::render_forward(s.view(), s.cam, true, 1, state, im, semantic_pixels);
   return dot(w.color, im.color) + dot(w.depth, im.depth) + dot(w.silhouette, im.silhouette) +
          dot(w.semantics, im.semantics);
 }
 
-cpu::ParamGradients<double> analytic(const RandomScene& s, const LossWeights& w) {
+cpu::ParamGradients<double> analytic(const RandomScene& s, const LossWeights& w,
+                                     const raster::SemanticPixelSet& semantic_pixels = {}) {
   cpu::ForwardState<double> state;
   cpu::ForwardImages<double> im;
-  cpu::render_forward(s.view(), s.cam, true, 2, state, im);
+  cpu::render_forward(s.view(), s.cam, true, 2, state, im, semantic_pixels);
   cpu::ParamGradients<double> g;
   cpu::render_backward(s.view(), s.cam, state, im.final_T, im.last_index, w.grad, g, 2);
   return g;
@@ -80,19 +82,20 @@ void expect_close(Check& c, const std::string& what, double a, double fd) {
 }
 
 // Central difference of the loss in parameter `v[k]`.
-double central_difference(RandomScene& s, std::vector<double>& v, size_t k, const LossWeights& w) {
+double central_difference(RandomScene& s, std::vector<double>& v, size_t k, const LossWeights& w,
+                          const raster::SemanticPixelSet& semantic_pixels) {
   const double eps = 1e-6, keep = v[k];
   v[k] = keep + eps;
-  const double up = loss(s, w);
+  const double up = loss(s, w, semantic_pixels);
   v[k] = keep - eps;
-  const double down = loss(s, w);
+  const double down = loss(s, w, semantic_pixels);
   v[k] = keep;
   return (up - down) / (2 * eps);
 }
 
-void check_parameters(RandomScene s, Channel ch, unsigned seed) {
+void check_parameters(RandomScene s, Channel ch, unsigned seed, const raster::SemanticPixelSet& semantic_pixels = {}) {
   const LossWeights w = make_weights(s, ch, seed);
-  const auto g = analytic(s, w);
+  const auto g = analytic(s, w, semantic_pixels);
   struct Param { const char* name; std::vector<double>* values; const std::vector<double>* grad; };
   const Param params[] = {{"means", &s.means, &g.means},
                           {"log_radii", &s.log_radii, &g.log_radii},
@@ -103,7 +106,7 @@ void check_parameters(RandomScene s, Channel ch, unsigned seed) {
     Check c;
     for (size_t k = 0; k < p.values->size(); ++k)
       expect_close(c, std::string(p.name) + "[" + std::to_string(k) + "]", (*p.grad)[k],
-                   central_difference(s, *p.values, k, w));
+                   central_difference(s, *p.values, k, w, semantic_pixels));
     EXPECT_EQ(c.failed, 0) << p.name << ": " << c.failed << " of " << c.compared << " differ; first "
                            << c.first_failure;
     // The test must exercise the parameter: colour gets no gradient from a depth-only loss, etc.
@@ -132,9 +135,9 @@ void check_parameters(RandomScene s, Channel ch, unsigned seed) {
     Vec6 xi = Vec6::Zero();
     xi[k] = 1e-6;
     set_pose(se3_exp(xi) * T);
-    const double up = loss(s, w);
+    const double up = loss(s, w, semantic_pixels);
     set_pose(se3_exp(-xi) * T);
-    const double down = loss(s, w);
+    const double down = loss(s, w, semantic_pixels);
     set_pose(T);
     expect_close(c, "pose[" + std::to_string(k) + "]", g.pose[k], (up - down) / 2e-6);
   }
@@ -156,6 +159,18 @@ TEST_P(CpuGradients, MatchFiniteDifferences) {
   }
 }
 
+TEST(CpuGradients, SemanticsOnSampledPixelsMatchFiniteDifferences) {
+  // RasterSettings::semantic_pixels: the semantic channels rendered at about a third of the
+  // pixels; the loss reads every channel, so its semantic part counts those pixels alone.
+  for (unsigned seed : {33u, 34u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    RandomScene s = make_random_scene(seed, 40, 36, 28, 3);
+    const auto set = raster::SemanticPixelSet::of({36 * 28 / 3, seed, 5}, 36, 28);
+    check_parameters(s, Channel::Semantics, seed + 100, set);
+    check_parameters(s, Channel::All, seed + 200, set);
+  }
+}
+
 std::string channel_name(const ::testing::TestParamInfo<Channel>& info) { return kChannelNames[int(info.param)]; }
 
 INSTANTIATE_TEST_SUITE_P(Channels, CpuGradients,
@@ -163,13 +178,17 @@ INSTANTIATE_TEST_SUITE_P(Channels, CpuGradients,
                                            Channel::Semantics, Channel::All),
                          channel_name);
 
-TEST(CpuGradients, FloatPathMatchesDoubleInEveryCompiledVariant) {
-  // The engine runs the float instantiation: it must agree with the double one checked above,
-  // in each instruction-set variant of the blends this processor runs.
-  const RandomScene ds = make_random_scene(41, 600, 80, 60, 4);
+namespace {
+
+// The engine runs the float instantiation: it must agree with the double one checked above,
+// in each instruction-set variant of the blends this processor runs, with the semantic
+// channels on every pixel or on about `semantic_pixels` of them.
+void expect_float_matches_double(unsigned seed, int D, int semantic_pixels) {
+  const RandomScene ds = make_random_scene(seed, 600, 80, 60, D);
   const FloatScene fs(ds);
+  const auto set = raster::SemanticPixelSet::of({semantic_pixels, seed, 3}, 80, 60);
   const LossWeights w = make_weights(ds, Channel::All, 7);
-  const auto gd = analytic(ds, w);
+  const auto gd = analytic(ds, w, set);
 
   const auto to_float = [](const Image<double>& im) {
     Image<float> f(im.width, im.height, im.channels);
@@ -184,7 +203,7 @@ TEST(CpuGradients, FloatPathMatchesDoubleInEveryCompiledVariant) {
     hierslam::set_cpu_simd_variant(variant);
     cpu::ForwardState<float> state;
     cpu::ForwardImages<float> im;
-    cpu::render_forward(fs.view(), fs.cam, true, 2, state, im);
+    cpu::render_forward(fs.view(), fs.cam, true, 2, state, im, set);
     cpu::ParamGradients<float> gf;
     cpu::render_backward(fs.view(), fs.cam, state, im.final_T, im.last_index, {&wc, &wd, &ws, &wh}, gf, 2);
 
@@ -204,6 +223,17 @@ TEST(CpuGradients, FloatPathMatchesDoubleInEveryCompiledVariant) {
     for (int k = 0; k < 6; ++k) EXPECT_NEAR(gf.pose[k], gd.pose[k], 1e-3 * (1 + std::abs(gd.pose[k])));
   }
   hierslam::set_cpu_simd_variant(chosen);
+}
+
+}  // namespace
+
+TEST(CpuGradients, FloatPathMatchesDoubleInEveryCompiledVariant) { expect_float_matches_double(41, 4, 0); }
+
+TEST(CpuGradients, FloatPathMatchesDoubleOnSampledSemanticPixels) {
+  // The sampled path of the float blends (semantics blended after the row loop, from its hits),
+  // with one and with two blocks of 16 channels.
+  expect_float_matches_double(42, 4, 1000);
+  expect_float_matches_double(43, 20, 600);
 }
 
 TEST(CpuGradients, DeterministicAcrossThreads) {

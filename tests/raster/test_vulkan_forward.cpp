@@ -84,11 +84,13 @@ Comparison compare(const RenderResult& want, const RenderResult& got) {
   return c;
 }
 
-void expect_matches_cpu(const GaussianMap& map, const Camera& cam, bool semantics, const char* what) {
+void expect_matches_cpu(const GaussianMap& map, const Camera& cam, bool semantics, const char* what,
+                        const SemanticPixelSample& semantic_pixels = {}) {
   auto cpu = make_cpu_rasterizer();
   auto gpu = make_vulkan_rasterizer();
   RasterSettings settings;
   settings.render_semantics = semantics;
+  settings.semantic_pixels = semantic_pixels;
   RasterSettings one_thread = settings;  // same images for any thread count; fast on a loaded machine
   one_thread.threads = 1;
   const RenderResult want = cpu->forward(map, cam, one_thread);
@@ -293,6 +295,22 @@ TEST(VulkanForward, ResidentMapUploadsOnlyWhatChanged) {
   std::vector<float> sem_back(map.size() * 4);
   dm.semantics.download(sem_back.data(), sem_back.size() * 4);
   EXPECT_EQ(0, std::memcmp(sem_back.data(), map.semantics(), sem_back.size() * 4));
+}
+
+TEST(VulkanForward, SemanticsOnSampledPixelsMatchCpu) {
+  // RasterSettings::semantic_pixels: both backends draw the same set (the same hash) and blend
+  // the semantic channels there alone, 0 elsewhere.
+  HS_REQUIRE_VULKAN(ctx);
+  const FloatScene s(make_random_scene(4, 3000, 333, 177, 5));
+  expect_matches_cpu(map_of(s), camera_of(s), true, "sampled semantic pixels", {333 * 177 / 5, 3, 1});
+  auto gpu = make_vulkan_rasterizer();
+  RasterSettings settings;
+  settings.semantic_pixels = {333 * 177 / 5, 3, 1};
+  const RenderResult r = gpu->forward(map_of(s), camera_of(s), settings);
+  size_t zero_pixels = 0;
+  for (int y = 0; y < 177; ++y)
+    for (int x = 0; x < 333; ++x) zero_pixels += r.semantics.at(x, y, 0) == 0.f && r.silhouette.at(x, y) > 0.5f;
+  EXPECT_GT(zero_pixels, size_t(333 * 177 / 4)) << "the pixels outside the set were blended";
 }
 
 }  // namespace

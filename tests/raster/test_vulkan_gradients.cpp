@@ -280,13 +280,14 @@ struct Case {
 
 // Compares one scene in the given modes; returns the flipped pixel count, adds the pixels.
 size_t check_scene(Rasterizer& vk, const Case& cs, std::initializer_list<Mode> modes,
-                   size_t& pixels) {
+                   size_t& pixels, const SemanticPixelSample& semantic_pixels = {}) {
   const Scene s(scene_with(cs.seed, cs.n, cs.width, cs.height, cs.D, cs.extra));
   const std::string what = "scene " + std::to_string(cs.seed) + " (" + std::to_string(s.map.size()) +
                            " Gaussians, " + std::to_string(cs.width) + "x" +
                            std::to_string(cs.height) + ", D " + std::to_string(cs.D) + ")";
   auto cpu = make_cpu_rasterizer();
   RasterSettings settings;
+  settings.semantic_pixels = semantic_pixels;
   const RenderResult fc = cpu->forward(s.map, s.camera, settings);
   const RenderResult fv = vk.forward(s.map, s.camera, settings);
   std::cout << "[ timing   ] " << what << " forward: vulkan " << fv.stats.project_ms << " + "
@@ -329,6 +330,17 @@ TEST(VulkanGradients, MatchCpuOnSmallScenesInEveryMode) {
     flips += check_scene(*vk, c, {Mode::Atomic, Mode::Cas, Mode::Deterministic, Mode::Passes}, pixels);
   std::cout << "[ flipped  ] " << flips << " of " << pixels << " pixels\n";
   EXPECT_LT(double(flips), 1e-3 * double(pixels));
+}
+
+TEST(VulkanGradients, MatchCpuOnSampledSemanticPixelsInEveryMode) {
+  // RasterSettings::semantic_pixels: the semantic gradient read at the set's pixels alone, by
+  // both backends (the gradient images are random everywhere).
+  VULKAN_OR_SKIP(vk);
+  size_t pixels = 0;
+  const size_t flips = check_scene(*vk, {1, 300, 53, 37, 5, kFine},
+                                   {Mode::Atomic, Mode::Cas, Mode::Deterministic, Mode::Passes}, pixels,
+                                   {53 * 37 / 4, 11, 2});
+  EXPECT_LT(double(flips), 1e-3 * double(pixels) + 1);
 }
 
 TEST(VulkanGradients, MatchCpuOn100kGaussians) {

@@ -79,7 +79,12 @@ TEST(SemanticPixels, SampledTermIsTheMaskedLossWithItsGradient) {
   SemanticTrainer sampled_trainer(tree, settings), masked_trainer(tree, settings);
   const std::vector<const ImageI32*> views = {&labels};
   train::HierarchicalSemanticTerm term(sampled_trainer, views, 0.5, pixels, seed);
-  EXPECT_EQ(term.tree_form(), nullptr);  // the device loops fall back to the host form
+  // The device loops compute it from the tree form, drawing the same set (pixel_sample).
+  EXPECT_EQ(term.tree_form(), &term);
+  const SemanticPixelSample sample = term.pixel_sample(iteration);
+  EXPECT_EQ(sample.pixels, pixels);
+  EXPECT_EQ(sample.seed, seed);
+  EXPECT_EQ(sample.iteration, iteration);
   ImageF grad;
   const double loss = term.host_loss(iteration, 0, sem, &grad);
   ImageF grad_masked;

@@ -396,11 +396,15 @@ TEST_F(VulkanMapping, PruningEverythingLeavesAnEmptyMapThatStillIterates) {
   EXPECT_EQ(map.semantic_dims(), 2);
 }
 
-TEST_F(VulkanMapping, SemanticLossOnTheDeviceMatchesTheHostTrainer) {
-  // A mapping step with the hierarchical semantic loss through optimize_map: on the CPU the
-  // host loop uses the term's host form (SemanticTrainer::mapping_iteration); on Vulkan the
-  // optimizer computes the loss on the device from its tree form (targets up once, F's parameters up and its gradient down each
-  // iteration) and the trainer steps F. Same map, same F after the step.
+namespace {
+
+// A mapping step with the hierarchical semantic loss through optimize_map: on the CPU the
+// host loop uses the term's host form (SemanticTrainer::mapping_iteration); on Vulkan the
+// optimizer computes the loss on the device from its tree form (targets up once, F's
+// parameters up and its gradient down each iteration) and the trainer steps F. Same map, same
+// F after the step. `semantic_pixels` > 0: the loss of each iteration on a random pixel set,
+// drawn by both (on the device: its targets by a kernel, its count on the host).
+void expect_device_semantic_step_matches_host(Rasterizer& vulkan, int semantic_pixels) {
   const ClassTree tree = ClassTree::load(std::string(HIERSLAM_SOURCE_DIR) + "/data/trees/replica.json");
   const SynthScene scene = hierslam::testing::small_scene(48, 40, 3);  // Replica's classes
   std::vector<slam::WindowView> window;
@@ -412,6 +416,7 @@ TEST_F(VulkanMapping, SemanticLossOnTheDeviceMatchesTheHostTrainer) {
   MappingConfig mc;
   mc.iterations = 8;  // the cross term switches on at round(14 / 60 x 8) = 2
   mc.prune_iterations = {0, 4};
+  mc.semantic_pixels = semantic_pixels;
   SemanticTrainer::Settings ts;
   ts.mapping_iterations = mc.iterations;
 
@@ -419,7 +424,7 @@ TEST_F(VulkanMapping, SemanticLossOnTheDeviceMatchesTheHostTrainer) {
   GaussianMap cpu_map = start, dev_map = start;
   SemanticTrainer cpu_trainer(tree, ts), dev_trainer(tree, ts);
   const slam::MappingStats cs = slam::optimize_map(cpu_map, window, *cpu_raster, mc, 2.0, 7, 0, &cpu_trainer);
-  const slam::MappingStats ds = slam::optimize_map(dev_map, window, *raster_, mc, 2.0, 7, 0, &dev_trainer);
+  const slam::MappingStats ds = slam::optimize_map(dev_map, window, vulkan, mc, 2.0, 7, 0, &dev_trainer);
   ASSERT_TRUE(ds.on_device);
   EXPECT_EQ(ds.pruned, cs.pruned);
   ASSERT_EQ(dev_map.size(), cpu_map.size());
@@ -440,3 +445,14 @@ TEST_F(VulkanMapping, SemanticLossOnTheDeviceMatchesTheHostTrainer) {
   for (size_t i = 0; i < fc.size(); ++i) moved = std::max(moved, double(std::abs(fc[i] - untouched.head().parameters()[i])));
   EXPECT_GT(moved, 0.5 * ts.head_learning_rate) << "F was trained";
 }
+
+}  // namespace
+
+TEST_F(VulkanMapping, SemanticLossOnTheDeviceMatchesTheHostTrainer) {
+  expect_device_semantic_step_matches_host(*raster_, 0);
+}
+
+TEST_F(VulkanMapping, SemanticLossOnSampledPixelsOnTheDeviceMatchesTheHostTrainer) {
+  expect_device_semantic_step_matches_host(*raster_, 48 * 40 / 4);
+}
+

@@ -5,7 +5,8 @@
 // per channel k, the suffix sum s_k = sum_{j > i} f_jk a_j T_j. For O_k = sum_i f_ik a_i T_i:
 //   dO_k/df_ik = a_i T_i
 //   dO_k/da_i  = f_ik T_i - s_k / (1 - a_i)
-// with f_i = (colour, z, 1, semantics). Every key slot belongs to one tile, so records are
+// with f_i = (colour, z, 1, semantics), the semantics only at the pixels of the semantic pixel
+// set (the forward blend rendered them there alone). Every key slot belongs to one tile, so records are
 // written without races and summed per Gaussian later in a fixed order.
 #include <algorithm>
 #include <vector>
@@ -20,7 +21,8 @@ namespace hierslam::cpu {
 // back from final T and the per-key sums appear in the same order in both.
 template <typename S>
 void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const TileBins& bins,
-                    const CameraParams<S>& cam, bool semantics_rendered, const Image<S>& final_T,
+                    const CameraParams<S>& cam, bool semantics_rendered,
+                    const raster::SemanticPixelSet& semantic_pixels, const Image<S>& final_T,
                     const Image<int32_t>& last_index, const GradImages<S>& grad,
                     std::vector<S>& records, int threads) {
   const int W = cam.width, H = cam.height, tiles_x = cam.tiles_x();
@@ -58,7 +60,7 @@ void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const Ti
             for (int ch = 0; ch < 3; ++ch) dl[ch] = grad.color->at(px, py, ch);
           if (present(grad.depth)) dl[3] = grad.depth->at(px, py);
           if (present(grad.silhouette)) dl[4] = grad.silhouette->at(px, py);
-          if (has_sem_grad)
+          if (has_sem_grad && semantic_pixels.contains(uint32_t(py * W + px)))
             for (int d = 0; d < D; ++d) dl[5 + d] = grad.semantics->at(px, py, d);
         }
 
@@ -128,7 +130,7 @@ void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const Ti
 
 template void blend_backward<double>(const GaussianView<double>&, const Projected<double>&,
                                      const TileBins&, const CameraParams<double>&, bool,
-                                     const Image<double>&, const Image<int32_t>&,
+                                     const raster::SemanticPixelSet&, const Image<double>&, const Image<int32_t>&,
                                      const GradImages<double>&, std::vector<double>&, int);
 
 }  // namespace hierslam::cpu

@@ -14,10 +14,12 @@ namespace hierslam::cpu {
 #define HS_DECLARE_VARIANT(ns)                                                                 \
   namespace ns {                                                                               \
   void forward(const GaussianView<float>&, const Projected<float>&, const TileBins&,           \
-               const CameraParams<float>&, bool, ForwardImages<float>&, int);                  \
+               const CameraParams<float>&, bool, const raster::SemanticPixelSet&,              \
+               ForwardImages<float>&, int);                                                    \
   void backward(const GaussianView<float>&, const Projected<float>&, const TileBins&,          \
-                const CameraParams<float>&, bool, const Image<float>&, const Image<int32_t>&,  \
-                const GradImages<float>&, std::vector<float>&, int);                           \
+                const CameraParams<float>&, bool, const raster::SemanticPixelSet&,             \
+                const Image<float>&, const Image<int32_t>&, const GradImages<float>&,          \
+                std::vector<float>&, int);                                                     \
   }
 HS_DECLARE_VARIANT(sse2)
 #if HS_HAVE_X86_VARIANTS
@@ -79,7 +81,8 @@ void set_blend_variant(const std::string& name) {
 template <>
 void blend_forward<float>(const GaussianView<float>& g, const Projected<float>& proj,
                           const TileBins& bins, const CameraParams<float>& cam,
-                          bool render_semantics, ForwardImages<float>& out, int threads) {
+                          bool render_semantics, const raster::SemanticPixelSet& semantic_pixels,
+                          ForwardImages<float>& out, int threads) {
   const int W = cam.width, H = cam.height;
   const int D = render_semantics ? g.semantic_dims : 0;
   out.color = Image<float>(W, H, 3);
@@ -88,17 +91,18 @@ void blend_forward<float>(const GaussianView<float>& g, const Projected<float>& 
   out.semantics = D ? Image<float>(W, H, D) : Image<float>();
   out.final_T = Image<float>(W, H, 1);
   out.last_index = Image<int32_t>(W, H, 1);
-  current()->forward(g, proj, bins, cam, render_semantics, out, threads);
+  current()->forward(g, proj, bins, cam, render_semantics, semantic_pixels, out, threads);
 }
 
 template <>
 void blend_backward<float>(const GaussianView<float>& g, const Projected<float>& proj,
                            const TileBins& bins, const CameraParams<float>& cam,
-                           bool semantics_rendered, const Image<float>& final_T,
-                           const Image<int32_t>& last_index, const GradImages<float>& grad,
-                           std::vector<float>& records, int threads) {
-  current()->backward(g, proj, bins, cam, semantics_rendered, final_T, last_index, grad, records,
-                      threads);
+                           bool semantics_rendered, const raster::SemanticPixelSet& semantic_pixels,
+                           const Image<float>& final_T, const Image<int32_t>& last_index,
+                           const GradImages<float>& grad, std::vector<float>& records,
+                           int threads) {
+  current()->backward(g, proj, bins, cam, semantics_rendered, semantic_pixels, final_T, last_index,
+                      grad, records, threads);
 }
 
 }  // namespace hierslam::cpu

@@ -4,7 +4,8 @@
 // the same as the per-pixel loop. Per-pixel running state lives in small per-tile arrays.
 //
 // Per pixel: C = sum c_i a_i T_i, D = sum z_i a_i T_i, S = sum a_i T_i, H = sum h_i a_i T_i,
-// T_{i+1} = T_i (1 - a_i), stopping before T would drop below 1e-4.
+// T_{i+1} = T_i (1 - a_i), stopping before T would drop below 1e-4. H only at the pixels of the
+// semantic pixel set (0 elsewhere).
 #include <algorithm>
 #include <vector>
 
@@ -17,7 +18,8 @@ namespace hierslam::cpu {
 // read against, in the same order (tile, pixel, key, footprint test, accumulation).
 template <typename S>
 void blend_forward(const GaussianView<S>& g, const Projected<S>& proj, const TileBins& bins,
-                   const CameraParams<S>& cam, bool render_semantics, ForwardImages<S>& out,
+                   const CameraParams<S>& cam, bool render_semantics,
+                   const raster::SemanticPixelSet& semantic_pixels, ForwardImages<S>& out,
                    int threads) {
   const int W = cam.width, H = cam.height, tiles_x = cam.tiles_x();
   const int tiles = tiles_x * cam.tiles_y();
@@ -36,7 +38,7 @@ void blend_forward(const GaussianView<S>& g, const Projected<S>& proj, const Til
     std::vector<S> T(HS_TILE_PIXELS), rgb(3 * HS_TILE_PIXELS), depth(HS_TILE_PIXELS),
         sil(HS_TILE_PIXELS), sem(size_t(D) * HS_TILE_PIXELS);
     std::vector<int32_t> last(HS_TILE_PIXELS);
-    std::vector<unsigned char> done(HS_TILE_PIXELS);
+    std::vector<unsigned char> done(HS_TILE_PIXELS), sampled(HS_TILE_PIXELS);
 
     // Each tile writes only its own pixels: any schedule gives the same image.
 #pragma omp for schedule(dynamic, 8)
@@ -50,6 +52,10 @@ void blend_forward(const GaussianView<S>& g, const Projected<S>& proj, const Til
       std::fill(sem.begin(), sem.end(), S(0));
       std::fill(last.begin(), last.end(), 0);
       std::fill(done.begin(), done.end(), 0);
+      if (D)
+        for (int py = ty0; py <= ty1; ++py)
+          for (int px = tx0; px <= tx1; ++px)
+            sampled[(py - ty0) * HS_TILE_SIZE + (px - tx0)] = semantic_pixels.contains(uint32_t(py * W + px));
       const int tile_pixels = (tx1 - tx0 + 1) * (ty1 - ty0 + 1);
       int pixels_done = 0;
 
@@ -85,7 +91,8 @@ void blend_forward(const GaussianView<S>& g, const Projected<S>& proj, const Til
             rgb[3 * p + 2] += c[2] * w;
             depth[p] += z * w;
             sil[p] += w;
-            for (int d = 0; d < D; ++d) sem[size_t(D) * p + d] += h[d] * w;
+            if (D && sampled[p])
+              for (int d = 0; d < D; ++d) sem[size_t(D) * p + d] += h[d] * w;
             T[p] = next_T;
             last[p] = list_position;
             ++pairs;
@@ -109,6 +116,6 @@ void blend_forward(const GaussianView<S>& g, const Projected<S>& proj, const Til
 
 template void blend_forward<double>(const GaussianView<double>&, const Projected<double>&,
                                     const TileBins&, const CameraParams<double>&, bool,
-                                    ForwardImages<double>&, int);
+                                    const raster::SemanticPixelSet&, ForwardImages<double>&, int);
 
 }  // namespace hierslam::cpu

@@ -67,7 +67,8 @@ class CpuRasterizer final : public Rasterizer {
     const auto cam = params_of(camera, settings);
     cpu::ForwardImages<float> images;
     cpu::render_forward(view_of(map), cam, settings.render_semantics, thread_count(settings),
-                        state->forward, images);
+                        state->forward, images,
+                        raster::SemanticPixelSet::of(settings.semantic_pixels, cam.width, cam.height));
     state->map_size = map.size();
     state->width = cam.width;
     state->height = cam.height;

@@ -13,7 +13,8 @@ double ms_since(Clock::time_point t0) {
 
 template <typename S>
 void render_forward(const GaussianView<S>& g, const CameraParams<S>& cam, bool render_semantics,
-                    int threads, ForwardState<S>& state, ForwardImages<S>& images) {
+                    int threads, ForwardState<S>& state, ForwardImages<S>& images,
+                    const raster::SemanticPixelSet& semantic_pixels) {
   auto t0 = Clock::now();
   project_gaussians(g, cam, state.proj, threads);
   state.project_ms = ms_since(t0);
@@ -22,10 +23,12 @@ void render_forward(const GaussianView<S>& g, const CameraParams<S>& cam, bool r
   state.sort_ms = ms_since(t0);
   t0 = Clock::now();
   state.semantics_rendered = render_semantics && g.semantic_dims > 0;
+  state.semantic_pixels = semantic_pixels;
   // Unrendered embeddings are not even touched (the blend would prefetch them per key).
   GaussianView<S> view = g;
   if (!state.semantics_rendered) view.semantic_dims = 0, view.semantics = nullptr;
-  blend_forward(view, state.proj, state.bins, cam, state.semantics_rendered, images, threads);
+  blend_forward(view, state.proj, state.bins, cam, state.semantics_rendered, semantic_pixels, images,
+                threads);
   state.blend_ms = ms_since(t0);
 }
 
@@ -43,8 +46,8 @@ void render_backward(const GaussianView<S>& g, const CameraParams<S>& cam,
   GaussianView<S> view = g;
   if (!state.semantics_rendered) view.semantic_dims = 0, view.semantics = nullptr;
   auto t0 = Clock::now();
-  blend_backward(view, state.proj, state.bins, cam, state.semantics_rendered, final_T, last_index,
-                 grad, records, threads);
+  blend_backward(view, state.proj, state.bins, cam, state.semantics_rendered, state.semantic_pixels,
+                 final_T, last_index, grad, records, threads);
   const double blend_ms = ms_since(t0);
   t0 = Clock::now();
   project_backward(view, state.proj, state.bins, cam, records, out, threads);
@@ -54,7 +57,8 @@ void render_backward(const GaussianView<S>& g, const CameraParams<S>& cam,
 
 #define HS_INSTANTIATE(S)                                                                     \
   template void render_forward<S>(const GaussianView<S>&, const CameraParams<S>&, bool, int,  \
-                                  ForwardState<S>&, ForwardImages<S>&);                       \
+                                  ForwardState<S>&, ForwardImages<S>&,                        \
+                                  const raster::SemanticPixelSet&);                           \
   template void render_backward<S>(const GaussianView<S>&, const CameraParams<S>&,            \
                                    const ForwardState<S>&, const Image<S>&,                   \
                                    const Image<int32_t>&, const GradImages<S>&,               \

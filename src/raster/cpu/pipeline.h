@@ -20,6 +20,7 @@
 #include <hierslam/image.h>
 
 #include "raster/raster_constants.h"
+#include "raster/semantic_pixels.h"
 
 namespace hierslam::cpu {
 
@@ -141,27 +142,32 @@ template <typename S>
 void bin_gaussians(const Projected<S>& proj, const CameraParams<S>& cam, TileBins& bins,
                    int threads);
 
-/// `render_semantics` false leaves the semantic image empty.
+/// `render_semantics` false leaves the semantic image empty; otherwise the semantic channels
+/// are blended at the pixels of `semantic_pixels` and 0 elsewhere.
 template <typename S>
 void blend_forward(const GaussianView<S>& g, const Projected<S>& proj, const TileBins& bins,
-                   const CameraParams<S>& cam, bool render_semantics, ForwardImages<S>& out,
+                   const CameraParams<S>& cam, bool render_semantics,
+                   const raster::SemanticPixelSet& semantic_pixels, ForwardImages<S>& out,
                    int threads);
 
 /// Fills `records` (K x record_width(D)), one record per key slot (every slot is written).
+/// The semantic gradient is read only at the pixels of `semantic_pixels`.
 template <typename S>
 void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const TileBins& bins,
                     const CameraParams<S>& cam, bool semantics_rendered,
-                    const Image<S>& final_T, const Image<int32_t>& last_index,
+                    const raster::SemanticPixelSet& semantic_pixels, const Image<S>& final_T, const Image<int32_t>& last_index,
                     const GradImages<S>& grad, std::vector<S>& records, int threads);
 
 // The float blends are the row-vectorized kernels of blend_rows.h (blend_dispatch.cpp); the
 // templates in blend_forward.cpp / blend_backward.cpp are the scalar double versions.
 template <>
 void blend_forward<float>(const GaussianView<float>&, const Projected<float>&, const TileBins&,
-                          const CameraParams<float>&, bool, ForwardImages<float>&, int);
+                          const CameraParams<float>&, bool, const raster::SemanticPixelSet&,
+                          ForwardImages<float>&, int);
 template <>
 void blend_backward<float>(const GaussianView<float>&, const Projected<float>&, const TileBins&,
-                           const CameraParams<float>&, bool, const Image<float>&,
+                           const CameraParams<float>&, bool, const raster::SemanticPixelSet&,
+                           const Image<float>&,
                            const Image<int32_t>&, const GradImages<float>&, std::vector<float>&,
                            int);
 
@@ -179,12 +185,15 @@ struct ForwardState {
   Projected<S> proj;
   TileBins bins;
   bool semantics_rendered = false;
+  raster::SemanticPixelSet semantic_pixels;  // where the semantic channels were blended
   double project_ms = 0, sort_ms = 0, blend_ms = 0;  // wall time of the forward stages
 };
 
+/// The semantic channels are blended at the pixels of `semantic_pixels` (every pixel by default).
 template <typename S>
 void render_forward(const GaussianView<S>& g, const CameraParams<S>& cam, bool render_semantics,
-                    int threads, ForwardState<S>& state, ForwardImages<S>& images);
+                    int threads, ForwardState<S>& state, ForwardImages<S>& images,
+                    const raster::SemanticPixelSet& semantic_pixels = {});
 
 template <typename S>
 void render_backward(const GaussianView<S>& g, const CameraParams<S>& cam,

@@ -119,6 +119,8 @@ void BackwardPass::record_blend(Batch& b, VulkanState& s, const DeviceGradInput&
   bp.has_depth = grad.depth != nullptr;
   bp.has_silhouette = grad.silhouette != nullptr;
   bp.grad_dims = has_sem ? uint32_t(D) : 0u;
+  bp.semantic_key = s.semantic_pixels.key;
+  bp.semantic_threshold = s.semantic_pixels.threshold;
   // Absent gradients bind the (empty) upload buffers: the shader reads none of them.
   const Buffer* g_color = grad.color ? grad.color : &grad_color_;
   const Buffer* g_depth = grad.depth ? grad.depth : &grad_depth_;

@@ -23,6 +23,7 @@
 #include <hierslam/gaussian_map.h>
 
 #include "raster/raster_state.h"
+#include "raster/semantic_pixels.h"
 #include "raster/vulkan/buffer.h"
 #include "raster/vulkan/push_constants.h"
 
@@ -96,6 +97,7 @@ class VulkanState : public RasterState {
   size_t tiles = 0;
   int width = 0, height = 0, tiles_x = 0, tiles_y = 0;
   bool semantics_rendered = false;
+  raster::SemanticPixelSet semantic_pixels;  ///< where the semantic channels were blended
   CameraBlock camera;  ///< of the last forward pass
 };
 

@@ -65,8 +65,9 @@ ForwardPass::ForwardPass(std::shared_ptr<Context> ctx)
       sort_(ctx),
       batch_(ctx) {}
 
-void ForwardPass::run(VulkanState& s, bool render_semantics, RenderResult& out, bool download_images) {
-  begin(s, render_semantics);
+void ForwardPass::run(VulkanState& s, bool render_semantics, RenderResult& out, bool download_images,
+                      const SemanticPixelSample& semantic_pixels) {
+  begin(s, render_semantics, semantic_pixels);
   auto t0 = Clock::now();
   record_project(s);
   batch_.submit_and_wait();
@@ -93,7 +94,7 @@ void ForwardPass::run(VulkanState& s, bool render_semantics, RenderResult& out, 
   out.stats.pairs = pairs;
 }
 
-void ForwardPass::begin(VulkanState& s, bool render_semantics) {
+void ForwardPass::begin(VulkanState& s, bool render_semantics, const SemanticPixelSample& semantic_pixels) {
   const DeviceMap& map = *s.map;
   const size_t N = map.count();
   if (N >= std::numeric_limits<uint32_t>::max())
@@ -106,6 +107,7 @@ void ForwardPass::begin(VulkanState& s, bool render_semantics) {
   s.tiles_y = (s.height + HS_TILE_SIZE - 1) / HS_TILE_SIZE;
   s.tiles = size_t(s.tiles_x) * s.tiles_y;
   s.semantics_rendered = render_semantics && s.D > 0;
+  s.semantic_pixels = raster::SemanticPixelSet::of(semantic_pixels, s.width, s.height);
 }
 
 // (1) project + cull, one invocation per Gaussian.
@@ -188,7 +190,7 @@ void ForwardPass::blend(VulkanState& s) {
   s.last_index.ensure_of<int32_t>(pixels);
   s.tile_pairs.ensure_of<uint32_t>(s.tiles);
   BlendForwardPush push{uint32_t(s.width), uint32_t(s.height), uint32_t(s.tiles_x), uint32_t(RD),
-                        uint32_t(s.D), 0, 0, 1, 0};
+                        uint32_t(s.D), 0, 0, 1, 0, s.semantic_pixels.key, s.semantic_pixels.threshold};
   const uint32_t window = blend_window(RD);
   uint32_t longest = 0;  // longest tile list: needed only when windows are shorter than K
   if (window < K) {

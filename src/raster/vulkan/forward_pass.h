@@ -23,12 +23,14 @@ class ForwardPass {
   /// Runs the stages for the map in `state.map` (already synced) and the camera in
   /// `state.camera`, fills `state`'s buffers and counts, and writes the stats of `out` and,
   /// with `download_images`, its images (without, they stay on the device only, and
-  /// stats.pairs is left 0: a device loop's iteration).
-  void run(VulkanState& state, bool render_semantics, RenderResult& out, bool download_images = true);
+  /// stats.pairs is left 0: a device loop's iteration). The semantic channels are blended at
+  /// the pixels of `semantic_pixels` (RasterSettings::semantic_pixels) and 0 elsewhere.
+  void run(VulkanState& state, bool render_semantics, RenderResult& out, bool download_images = true,
+           const SemanticPixelSample& semantic_pixels = {});
 
  private:
   // The stages in run()'s order (each fills the buffers of VulkanState it writes).
-  void begin(VulkanState& s, bool render_semantics);
+  void begin(VulkanState& s, bool render_semantics, const SemanticPixelSample& semantic_pixels);
   void record_project(VulkanState& s);
   uint64_t count_keys(VulkanState& s, uint32_t* visible);
   void record_keys(VulkanState& s);

@@ -73,10 +73,12 @@ struct BlendForwardPush {
   uint32_t semantic_dims;  ///< D of the map (stride of `semantics`)
   uint32_t window_begin, window_end;  ///< key positions in the tile list blended by this dispatch
   uint32_t first_window, last_window;
+  uint32_t semantic_key, semantic_threshold;  ///< the semantic pixel set (semantic_pixels.h)
   static auto members() {
     using P = BlendForwardPush;
     return std::make_tuple(&P::width, &P::height, &P::tiles_x, &P::render_dims, &P::semantic_dims,
-                           &P::window_begin, &P::window_end, &P::first_window, &P::last_window);
+                           &P::window_begin, &P::window_end, &P::first_window, &P::last_window,
+                           &P::semantic_key, &P::semantic_threshold);
   }
 };
 
@@ -110,11 +112,12 @@ struct BlendBackwardPush {
   uint32_t grad_dims;      ///< semantic channels with a gradient
   uint32_t has_color, has_depth, has_silhouette;
   uint32_t pass, pass_keys, last_pass;
+  uint32_t semantic_key, semantic_threshold;  ///< the semantic pixel set (semantic_pixels.h)
   static auto members() {
     using P = BlendBackwardPush;
     return std::make_tuple(&P::width, &P::height, &P::tiles_x, &P::semantic_dims, &P::grad_dims,
                            &P::has_color, &P::has_depth, &P::has_silhouette, &P::pass, &P::pass_keys,
-                           &P::last_pass);
+                           &P::last_pass, &P::semantic_key, &P::semantic_threshold);
   }
 };
 /// shaders/project_backward.comp
@@ -287,6 +290,15 @@ struct SemanticHeadReducePush {
   static auto members() {
     using P = SemanticHeadReducePush;
     return std::make_tuple(&P::dims, &P::dims4, &P::classes, &P::slots);
+  }
+};
+/// shaders/semantic_pixel_targets.comp
+struct SemanticPixelTargetsPush {
+  uint32_t pixels;
+  uint32_t semantic_key, semantic_threshold;  ///< the semantic pixel set (semantic_pixels.h)
+  static auto members() {
+    using P = SemanticPixelTargetsPush;
+    return std::make_tuple(&P::pixels, &P::semantic_key, &P::semantic_threshold);
   }
 };
 /// shaders/semantic_loss_values.comp

@@ -39,7 +39,7 @@ class VulkanRasterizer final : public Rasterizer {
     }
     state->camera = cam;
     RenderResult r;
-    forward_.run(*state, settings.render_semantics, r);
+    forward_.run(*state, settings.render_semantics, r, /*download_images=*/true, settings.semantic_pixels);
     r.state = state;
     return r;
   }

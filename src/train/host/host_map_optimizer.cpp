@@ -72,7 +72,10 @@ class HostMapOptimizer final : public MapOptimizer {
       throw Error("map optimizer: view " + std::to_string(view) + " of " + std::to_string(views_.size()));
     const View& v = views_[size_t(view)];
     const MappingLossWeights& w = setup_.loss;
-    const RenderResult r = rasterizer_.forward(map_, v.camera, setup_.raster);
+    // The semantic channels only where this iteration's semantic loss looks.
+    RasterSettings raster = setup_.raster;
+    if (setup_.semantic) raster.semantic_pixels = setup_.semantic->pixel_sample(iteration_);
+    const RenderResult r = rasterizer_.forward(map_, v.camera, raster);
     RenderGradInput grad;
     const double depth_loss = depth_l1_loss(r.depth, *v.depth, Reduction::kMean, {}, &grad.depth);
     const double color_loss = mapping_color_loss(r.color, *v.color, {}, &grad.color, w.ssim);
@@ -84,7 +87,7 @@ class HostMapOptimizer final : public MapOptimizer {
       loss.semantic = setup_.semantic->host_loss(iteration_, view, r.semantics, &grad.semantics);
       loss.total += loss.semantic;
     }
-    const MapGradients g = rasterizer_.backward(map_, v.camera, setup_.raster, r, grad);
+    const MapGradients g = rasterizer_.backward(map_, v.camera, raster, r, grad);
     groups_.step(map_, g, setup_.learning_rates);
     ++iteration_;
     return loss;

@@ -32,6 +32,9 @@ class DeviceMapOptimizer final : public train::MapOptimizer {
     uint32_t valid_depth = 0;  // pixels with depth > 0 and finite: the depth mean's divisor
     uint32_t counted = 0;      // pixels with a semantic target
     bool has_targets = false;
+    // With a semantic pixel set (the term's pixel_sample): 1 where a pixel has a target, to
+    // count each iteration's set on the host (the loss's divisor goes in before the batch runs).
+    std::vector<uint8_t> labelled;
   };
 
  public:
@@ -41,7 +44,8 @@ class DeviceMapOptimizer final : public train::MapOptimizer {
         state_(std::make_shared<VulkanState>(parts.ctx, parts.map)), setup_(setup),
         loss_(parts.ctx), compaction_(parts.ctx), batch_(parts.ctx), grad_color_(parts.ctx, "mapping dL/dcolor"),
         grad_depth_(parts.ctx, "mapping dL/ddepth"), grad_semantics_(parts.ctx, "mapping dL/dsemantics"),
-        loss_values_(parts.ctx, "mapping loss"), head_(parts.ctx, "semantic head F"), head_grad_(parts.ctx, "dL/dF") {
+        loss_values_(parts.ctx, "mapping loss"), head_(parts.ctx, "semantic head F"), head_grad_(parts.ctx, "dL/dF"),
+        sampled_targets_(parts.ctx, "sampled semantic targets") {
     map_->sync(map);
     // From here on the device copy runs ahead of every host copy: a sync() before finish()
     // (which the interface forbids) must then upload everything rather than trust the shadows.
@@ -90,6 +94,10 @@ class DeviceMapOptimizer final : public train::MapOptimizer {
       v->targets.upload(targets.data.data(), targets.data.size() * sizeof(int32_t));
       v->counted = uint32_t(counted);
       v->has_targets = true;
+      if (setup_.semantic->pixel_sample(0).pixels > 0) {
+        v->labelled.resize(targets.data.size());
+        for (size_t p = 0; p < targets.data.size(); ++p) v->labelled[p] = targets.data[p] >= 0;
+      }
     }
     views_.push_back(std::move(v));
     return index;
@@ -144,9 +152,11 @@ class DeviceMapOptimizer final : public train::MapOptimizer {
     VulkanState& s = *state_;
     s.camera = v.camera;
     RenderResult r;
-    forward_.run(s, setup_.raster.render_semantics, r, /*download_images=*/false);
-    const int W = s.width, H = s.height;
     train::SemanticTerm* term = setup_.semantic;
+    // The semantic channels only where this iteration's semantic loss looks.
+    forward_.run(s, setup_.raster.render_semantics, r, /*download_images=*/false,
+                 term ? term->pixel_sample(iteration_) : SemanticPixelSample{});
+    const int W = s.width, H = s.height;
     const bool semantic = term && s.semantics_rendered && term->applies_to(view);
     const bool device_semantic = semantic && tree_;
 
@@ -164,6 +174,15 @@ class DeviceMapOptimizer final : public train::MapOptimizer {
       in.semantics = &grad_semantics_;
     }
     SemanticLossWeights weights;
+    const Buffer* targets = &v.targets;
+    uint32_t counted = v.counted;
+    const bool sampled = device_semantic && !s.semantic_pixels.every_pixel();
+    if (sampled) {  // the set's targets are drawn on the device; their count here
+      counted = 0;
+      for (size_t p = 0; p < v.labelled.size(); ++p)
+        counted += v.labelled[p] && s.semantic_pixels.contains(uint32_t(p));
+      targets = &sampled_targets_;
+    }
     if (device_semantic) {
       weights = tree_->weights(iteration_);
       if (weights.cross != 0) {
@@ -177,9 +196,11 @@ class DeviceMapOptimizer final : public train::MapOptimizer {
     Batch& b = batch_;
     loss_.record(b, s.color, s.depth, v.color, v.depth, W, H, v.valid_depth, setup_.loss, grad_color_,
                  grad_depth_, loss_values_, 0);
+    if (sampled) semantic_->record_sampled_targets(b, v.targets, uint32_t(W) * uint32_t(H), s.semantic_pixels,
+                                                   sampled_targets_);
     if (device_semantic) {
       head_.ensure(0);  // bound even when F is not read
-      semantic_->record(b, s.semantics, v.targets, v.counted, W, H, float(weights.inter), float(weights.cross),
+      semantic_->record(b, s.semantics, *targets, counted, W, H, float(weights.inter), float(weights.cross),
                         head_, grad_semantics_, head_grad_, loss_values_, 1);
       in.semantics = &grad_semantics_;
     }
@@ -200,7 +221,7 @@ class DeviceMapOptimizer final : public train::MapOptimizer {
       SemanticTermResult result;
       result.inter = values[1];
       result.cross = values[2];
-      result.pixels = v.counted;
+      result.pixels = counted;
       if (weights.cross != 0) {
         result.head_grad.resize(head_floats_);
         head_grad_.download(result.head_grad.data(), head_floats_ * sizeof(float));
@@ -233,6 +254,7 @@ class DeviceMapOptimizer final : public train::MapOptimizer {
   TreeLossForm* tree_ = nullptr;
   std::unique_ptr<SemanticLoss> semantic_;
   Buffer head_, head_grad_;
+  Buffer sampled_targets_;  // an iteration's targets on its semantic pixel set
   size_t head_floats_ = 0;
   std::vector<std::unique_ptr<View>> views_;
   int iteration_ = 0;  // iterations so far: the semantic term's schedule

@@ -62,6 +62,7 @@ std::string sizes(const SemanticLossTables& t) {
 SemanticLoss::SemanticLoss(std::shared_ptr<Context> ctx, const SemanticLossTables& tables)
     : ctx_(ctx), tables_(tables), prepare_(ctx, "semantic_loss_prepare"), inter_(ctx, "semantic_loss_inter"),
       head_reduce_(ctx, "semantic_loss_head_reduce"), values_(ctx, "semantic_loss_values"),
+      pixel_targets_(ctx, "semantic_pixel_targets"),
       tables_buf_(ctx, "semantic loss tables"), w4_(ctx, "semantic loss padded head weights"),
       stats_(ctx, "semantic loss softmax statistics"), loss_partials_(ctx, "semantic loss partial sums"),
       head_partials_(ctx, "semantic loss head gradient partial sums") {
@@ -244,6 +245,15 @@ void SemanticLoss::record(Batch& batch, const Buffer& semantics, const Buffer& t
 
   SemanticValuesPush vp{pl.inter_groups, pl.inter_groups, pl.cross_groups, slot, float(counted)};
   batch.dispatch(values_, {{"partials", &loss_partials_}, {"values", &values}}, vp, 1);
+}
+
+void SemanticLoss::record_sampled_targets(Batch& batch, const Buffer& targets, uint32_t pixels,
+                                          const raster::SemanticPixelSet& set, Buffer& sampled) {
+  require_bytes(targets, uint64_t(pixels) * sizeof(int32_t), "targets", pixels, "int32");
+  sampled.ensure(uint64_t(pixels) * sizeof(int32_t));
+  if (pixels == 0) return;
+  SemanticPixelTargetsPush push{pixels, set.key, set.threshold};
+  batch.dispatch_items(pixel_targets_, {{"targets", &targets}, {"sampled", &sampled}}, push, pixels);
 }
 
 // The cross term's kernels: the padded head (prepare), dL/dh and the loss per pixel (cross),

@@ -33,6 +33,7 @@
 
 #include "raster/vulkan/batch.h"
 #include "raster/vulkan/buffer.h"
+#include "raster/semantic_pixels.h"
 #include "raster/vulkan/kernel.h"
 #include "train/semantic_term.h"
 
@@ -73,6 +74,11 @@ class SemanticLoss {
   void record(Batch& batch, const Buffer& semantics, const Buffer& targets, uint32_t counted,
               int width, int height, float inter, float cross, const Buffer& head,
               Buffer& grad_semantics, Buffer& head_grad, Buffer& values, uint32_t slot);
+
+  /// Records into `batch` the targets of a semantic pixel set: `sampled` (ensured, W*H int32)
+  /// = `targets` at the set's pixels, -1 elsewhere (shaders/semantic_pixel_targets.comp).
+  void record_sampled_targets(Batch& batch, const Buffer& targets, uint32_t pixels,
+                              const raster::SemanticPixelSet& set, Buffer& sampled);
 
   const SemanticLossTables& tables() const { return tables_; }
 
@@ -117,7 +123,7 @@ class SemanticLoss {
   uint32_t max_slots_ = 0;    // set_max_slots
   uint32_t chunk_pixels_ = 0; // set_chunk_pixels
   uint32_t vec4s_ = 0;        // C of the register kernels, 0 = the wide kernels
-  Kernel prepare_, inter_, head_reduce_, values_;
+  Kernel prepare_, inter_, head_reduce_, values_, pixel_targets_;
   std::unique_ptr<Kernel> cross_, head_;  // semantic_loss_{cross,head}_d<4C> or _wide
   Buffer tables_buf_;      // offset[L], size[L], code[K L] (int32)
   Buffer w4_;              // K x (C or D4) vec4
