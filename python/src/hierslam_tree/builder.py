@@ -8,10 +8,15 @@ to the closest existing group (``closest_group``).  The groups become the
 names of the next level.  It stops when a level has ``theta`` or fewer names
 (the reference code's ``while len(names) > 4``); these are the top nodes.
 
-Optionally the top level is seeded with fixed geometric groups (size or
-shape): the classes are first assigned to them, then a tree is grown under
-each seed group.  Group names are unique across the tree; the only repeated
-names are chains where a node continues as the single child of itself, which
+Optionally the top level is seeded with fixed groups: geometric ones (size or
+shape), or the human categories of ``categories`` ("function"): where a thing
+stands (building structure, furnishings, household objects), then, within
+each, what it is for (seating, storage, kitchenware, textiles ...).  The
+classes are first assigned to the seed groups (for a two-tier seeding, then to
+the sub-groups of their seed), and a tree is grown under each group; ``hold``
+keeps the seeding's waiting groups one node for that many more levels, so
+that the others are split first.  Group names are unique across the tree; the
+only repeated names are chains where a node continues as the single child of itself, which
 is how every leaf ends at the last level.
 """
 from __future__ import annotations
@@ -19,6 +24,7 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass, field
 
+from . import categories
 from .backends.base import Backend
 from .names import name_key
 from .request import GroupingRequest
@@ -32,7 +38,18 @@ SEEDS = {
              "large room structure"),
     "shape": (["multi-plane", "single-plane", "other"],
               "by shape: objects made of several planes, flat single-plane things, others"),
+    "function": (list(categories.PLACES),
+                 "by where things stand: the building's shell (walls, floors, ceilings, "
+                 "doors, windows, stairs), furnishings standing on the floor, household "
+                 "objects fitted, placed, used and put away (living things and food too)"),
 }
+# Two-tier seedings: a seed group -> its fixed sub-groups and what they mean.
+SUBSEEDS = {
+    "function": {p: (categories.categories_of(p), f"by what the {p} are for")
+                 for p in categories.PLACES},
+}
+# Seed groups that can wait (``hold``) before their sub-groups split them.
+WAITING = {"function": categories.WAITING}
 MAX_LEVELS = 32
 
 
@@ -176,22 +193,50 @@ class TreeBuilder:
             level += 1
         return list(current.values())
 
-    def build(self, labels: list[str], seed: str | None = None) -> list[Node]:
-        """The top nodes of the whole tree, every leaf at the same depth."""
+    def build(self, labels: list[str], seed: str | None = None, hold: int = 0) -> list[Node]:
+        """The top nodes of the whole tree, every leaf at the same depth.
+
+        ``hold``: levels the seeding's waiting groups (``WAITING``) stay one node.
+        """
         if not labels:
             raise BuildError("no classes")
+        if hold < 0 or (hold and not WAITING.get(seed)):
+            raise BuildError(f"hold {hold}: needs a seeding with waiting groups "
+                             f"({', '.join(WAITING)}) and must not be negative")
         if seed is None:
             top = self.grow(labels)
         else:
             if seed not in SEEDS:
                 raise BuildError(f"unknown seeding {seed!r} ({', '.join(SEEDS)})")
             seeds, hint = SEEDS[seed]
+            subseeds = SUBSEEDS.get(seed, {})
             assigned = self.ask_level(labels, 0, fixed=seeds, hint=hint)
             self.used_names.update(name_key(lab) for lab in labels)
             self.used_names.update(name_key(s) for s in seeds)
-            top = [Node(s, self.grow(members)) for s, members in assigned.items()]
+            for subs, _ in subseeds.values():
+                self.used_names.update(name_key(s) for s in subs)
+            waiting = WAITING.get(seed, ())
+            top = [Node(s, self._held(s, self._grow_seed(members, subseeds.get(s)),
+                                      hold if s in waiting else 0))
+                   for s, members in assigned.items()]
         pad_leaves(top)
         return top
+
+    def _grow_seed(self, labels: list[str], subs: tuple[list[str], str] | None) -> list[Node]:
+        """The children of one seed group: grown trees, or its sub-groups with theirs."""
+        if subs is None:
+            return self.grow(labels)
+        groups, hint = subs
+        assigned = self.ask_level(labels, 0, fixed=groups, hint=hint)
+        return [Node(g, self.grow(members)) for g, members in assigned.items()]
+
+    @staticmethod
+    def _held(name: str, children: list[Node], levels: int) -> list[Node]:
+        """``children`` below ``levels`` more nodes of ``name``, each the single child of
+        the one above (a seed group that waits before its sub-groups split it)."""
+        for _ in range(levels):
+            children = [Node(name, children)]
+        return children
 
 
 def depth(node: Node) -> int:

@@ -2,7 +2,8 @@
 
     hierslam-tree build --classes FILE --backend {openai,wordnet,replay} --out TREE
                         [--theta 4] [--max-rounds N] [--replay FILE]
-                        [--seed-top {size,shape}] [--branching B] [--name NAME]
+                        [--seed-top {function,shape,size}] [--hold N]
+                        [--branching B] [--name NAME]
     hierslam-tree check TREE --classes FILE
     hierslam-tree show TREE [--png FILE]
 
@@ -44,7 +45,11 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--replay", metavar="FILE",
                    help="transcript to replay (replay) or to record (openai)")
     b.add_argument("--seed-top", choices=sorted(SEEDS),
-                   help="seed the top level with geometric groups")
+                   help="seed the top level with fixed groups: geometric (size, shape) or "
+                        "where things stand, then what they are for (function)")
+    b.add_argument("--hold", type=int, default=0, metavar="N",
+                   help="--seed-top function: the household objects stay one node for N "
+                        "more levels before their function categories (default 0)")
     b.add_argument("--branching", type=int, default=6,
                    help="wordnet backend: most children per group (default 6)")
     b.add_argument("--name", help="tree name (default: the output file's stem)")
@@ -66,11 +71,13 @@ def _build(a) -> int:
     elif a.backend == "openai":
         backend = Recorder(backend, a.replay or os.path.splitext(a.out)[0] + ".transcript.json")
     builder = TreeBuilder(backend, theta=a.theta, max_rounds=a.max_rounds)
-    top = builder.build(classes.labels(), seed=a.seed_top)
+    top = builder.build(classes.labels(), seed=a.seed_top, hold=a.hold)
     source = {"tool": "hierslam-tree", "backend": source_backend, **backend.describe(),
               "classes": classes.source, "theta": a.theta, "max_rounds": a.max_rounds}
     if a.seed_top:
         source["seed_top"] = a.seed_top
+    if a.hold:
+        source["hold"] = a.hold
     name = a.name or os.path.splitext(os.path.basename(a.out))[0]
     doc = tree_document(name, source, top, classes)
     result = check_tree(doc, classes)

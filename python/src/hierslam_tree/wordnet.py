@@ -1,9 +1,9 @@
 """A reader for the WordNet 3.0 noun database as Debian's ``wordnet-base`` ships it.
 
 Only what the tree builder needs: lemma -> senses (``index.noun``, senses in
-WordNet's frequency order), synset -> words, lexicographer file and hypernyms
-(``data.noun``, where a synset's id *is* its byte offset, so records are read
-by seeking).  ``noun.exc`` gives irregular plurals.  The directory is
+WordNet's frequency order), synset -> words, lexicographer file, hypernyms,
+part holonyms, topic domains and gloss (``data.noun``, where a synset's id *is*
+its byte offset, so records are read by seeking).  ``noun.exc`` gives irregular plurals.  The directory is
 ``$HIERSLAM_WORDNET_DIR`` or ``/usr/share/wordnet``.
 """
 from __future__ import annotations
@@ -35,6 +35,8 @@ class Synset:
     words: tuple[str, ...]      # lemmas, underscores for spaces
     hypernyms: tuple[str, ...]  # '@' and '@i' pointers, in file order
     gloss: str
+    holonyms: tuple[str, ...] = ()   # '#p' pointers: the wholes this is a part of
+    domains: tuple[str, ...] = ()    # ';c' pointers: the topic domains it belongs to
 
     @property
     def lexname(self) -> str:
@@ -96,12 +98,14 @@ class WordNet:
         words = tuple(f[4 + 2 * i].lower() for i in range(w_cnt))
         k = 4 + 2 * w_cnt
         p_cnt = int(f[k])
-        hyper = []
+        pointers: dict[str, list[str]] = {}
         for i in range(p_cnt):
             sym, target, pos_ = f[k + 1 + 4 * i], f[k + 2 + 4 * i], f[k + 3 + 4 * i]
-            if sym in ("@", "@i") and pos_ == "n":
-                hyper.append(target)
-        s = Synset(offset, int(f[1]), words, tuple(hyper), gloss.strip())
+            if pos_ == "n":
+                pointers.setdefault("@" if sym == "@i" else sym, []).append(target)
+        hyper = pointers.get("@", [])          # '@' and '@i' together, in file order
+        s = Synset(offset, int(f[1]), words, tuple(hyper), gloss.strip(),
+                   tuple(pointers.get("#p", [])), tuple(pointers.get(";c", [])))
         self._cache[offset] = s
         return s
 

@@ -17,8 +17,10 @@ names of step s, it puts each name under its plan parent when that parent has
 height s + 1, and passes it through (a group named as itself) otherwise;
 names whose parent is the plan's root (loose top nodes) are gathered at once
 into one group "other things".
-"Assign" requests (geometric seeding) are answered by rules on the hypernyms
-(``size_of``, ``shape_of``).  No grouping column of a dataset is read.
+"Assign" requests (seeding) are answered by rules: on the hypernyms for the
+geometric seedings (size, shape), by ``categories`` (landmarks, lexicographer
+files, domains, part holonyms, glosses) for the function seeding, where void
+goes with the building.  No grouping column of a dataset is read.
 """
 from __future__ import annotations
 
@@ -26,6 +28,7 @@ import json
 import math
 from dataclasses import dataclass, field
 
+from .. import categories
 from ..inputs import VOID_ID, ClassList
 from ..names import name_key
 from ..request import GroupingRequest
@@ -98,6 +101,32 @@ def choose_sense(wn: WordNet, name: str) -> str | None:
     return min(enumerate(senses), key=lambda p: (sense_penalty(wn, p[1]), p[0]))[1]
 
 
+def choose_function_sense(wn: WordNet, name: str) -> str | None:
+    """As ``choose_sense``, but among equally indoor senses one that a function
+    category's landmark claims comes first ("cushion" the pillow, not the damper)."""
+    senses = wn.lookup(name)
+    if not senses:
+        return None
+    return min(enumerate(senses), key=lambda p: (sense_penalty(wn, p[1]),
+                                                 not categories.has_landmark(wn, p[1]),
+                                                 p[0]))[1]
+
+
+def names_the_class(wn: WordNet, offset: str, name: str) -> bool:
+    """Whether a word of ``name`` is a lemma word of the synset or of one above it.
+
+    A dataset's synset that fails this (ScanNet gives "recliner chair" the synset of
+    a dress rack) is not evidence about the class.
+    """
+    words = {b for w in name.lower().replace("-", " ").replace("_", " ").split()
+             for b in wn.base_forms(w)}
+    for o in ancestors(wn, offset):
+        for lemma in wn.synset(o).words:
+            if words & set(lemma.split("_")):
+                return True
+    return False
+
+
 @dataclass
 class PNode:
     """A node of the plan."""
@@ -135,6 +164,8 @@ class WordNetBackend(Backend):
         self.branching = branching
         self.sense: dict[str, str | None] = {}
         self.is_void: set[str] = set()
+        self.names: dict[str, tuple[str, str | None]] = {}   # label -> (name, given synset)
+        self.function_senses = False
         for c in classes.classes:
             if c.id == VOID_ID:
                 self.sense[c.label] = None
@@ -142,7 +173,11 @@ class WordNetBackend(Backend):
                 continue
             syn = c.synset if c.synset and self._exists(c.synset) else None
             self.sense[c.label] = syn or choose_sense(self.wn, c.name) or ARTIFACT
+            self.names[c.label] = (c.name, syn)
         self.used = {name_key(lab) for lab in self.sense}
+        # Function seeding: a class assigned to its category keeps only the part of its
+        # hypernym path below the landmark that put it there (the category is its top).
+        self.cut: dict[str, str] = {}
         self.plans: dict[frozenset, Plan] = {}
         self.where: dict[str, Plan] = {}       # a name the builder holds -> its plan
         self.step: dict[int, int] = {}         # id(plan) -> groupings answered so far
@@ -158,9 +193,15 @@ class WordNetBackend(Backend):
         return {"wordnet": "3.0", "branching": self.branching}
 
     # -- the plan ------------------------------------------------------------------------
-    def _path(self, offset: str) -> list[str]:
-        """One root-to-synset path: the first one through 'artifact', else the first."""
+    def _path(self, offset: str, cut: str | None = None) -> list[str]:
+        """One root-to-synset path: the first one through 'artifact', else the first;
+        with ``cut``, the first one through it, starting there."""
         paths = self.wn.hypernym_paths(offset)
+        if cut is not None:
+            through = [p for p in paths if cut in p]
+            if through:
+                best = next((p for p in through if ARTIFACT in p), through[0])
+                return list(reversed(best[:best.index(cut) + 1]))
         best = next((p for p in paths if ARTIFACT in p), paths[0])
         return list(reversed(best))
 
@@ -182,7 +223,7 @@ class WordNetBackend(Backend):
             syn = self.sense.get(lab, ARTIFACT)
             parent = root
             if syn is not None:
-                for off in self._path(syn):
+                for off in self._path(syn, self.cut.get(lab)):
                     node = made.get(off)
                     if node is None:
                         node = made[off] = PNode(off)
@@ -298,18 +339,66 @@ class WordNetBackend(Backend):
             node.parent = plan.root
         return node.name
 
-    # -- geometric seeding ---------------------------------------------------------------
+    # -- seeding -------------------------------------------------------------------------
     def _assign(self, label: str, groups: list[str]) -> str:
+        if set(groups) == {"small", "medium", "large"}:
+            return self._size(label)
+        if set(groups) == {"multi-plane", "single-plane", "other"}:
+            return self._shape(label)
+        if set(groups) <= set(categories.PLACES) | set(categories.BY_NAME):
+            return self._function(label, groups)
+        return groups[-1]
+
+    def _size(self, label: str) -> str:
         syn = self.sense.get(label)
         anc = ancestors(self.wn, syn) if syn else set()
-        if set(groups) == {"small", "medium", "large"}:
-            if syn is None or anc & LARGE:
-                return "large"
-            return "medium" if anc & MEDIUM else "small"
-        if set(groups) == {"multi-plane", "single-plane", "other"}:
-            if syn is None:
-                return "other"
-            if anc & FLAT:
-                return "single-plane"
-            return "multi-plane" if anc & (MEDIUM | LARGE | {"03094503"}) else "other"
+        if syn is None or anc & LARGE:
+            return "large"
+        return "medium" if anc & MEDIUM else "small"
+
+    def _shape(self, label: str) -> str:
+        syn = self.sense.get(label)
+        if syn is None:
+            return "other"
+        anc = ancestors(self.wn, syn)
+        if anc & FLAT:
+            return "single-plane"
+        return "multi-plane" if anc & (MEDIUM | LARGE | {"03094503"}) else "other"
+
+    def _function(self, label: str, groups: list[str]) -> str:
+        """The place or the function category of a class, whichever is asked."""
+        self._use_function_senses()
+        cat = self._category(label)
+        if cat.place in groups:
+            return cat.place
+        if cat.name in groups:
+            self._cut_below(label)
+            return cat.name
         return groups[-1]
+
+    def _use_function_senses(self) -> None:
+        """Once, on the function seeding's first question: senses chosen with the
+        categories in view, and the dataset's synsets checked against the class names."""
+        if self.function_senses:
+            return
+        self.function_senses = True
+        for label, (name, given) in self.names.items():
+            if given is not None and names_the_class(self.wn, given, name):
+                continue
+            self.sense[label] = choose_function_sense(self.wn, name) or given or ARTIFACT
+
+    def _category(self, label: str) -> categories.Category:
+        """The function category of a class; void is background, with the walls."""
+        if label in self.is_void:
+            return categories.CATEGORIES[0]
+        return categories.category_of(self.wn, self.sense.get(label))
+
+    def _cut_below(self, label: str) -> None:
+        """Remember where the plan starts a class's path: at the landmark that placed it,
+        else at its nearest landmark of any category (the levels above are the category)."""
+        syn = self.sense.get(label)
+        if syn is None:
+            return
+        cut = categories.classify(self.wn, syn)[1] or categories.nearest_landmark(self.wn, syn)
+        if cut is not None:
+            self.cut[label] = cut
