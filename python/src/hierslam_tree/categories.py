@@ -302,6 +302,12 @@ def has_landmark(wn: WordNet, offset: str) -> bool:
     return _nearest(_distances(wn, offset), "landmarks") is not None
 
 
+def specialist(wn: WordNet, offset: str) -> bool:
+    """Whether the synset is filed under a topic domain that no category names."""
+    known = {d for c in CATEGORIES for d in c.domains}
+    return any(d not in known for d in wn.synset(offset).domains)
+
+
 def place_of(wn: WordNet, offset: str | None) -> str:
     """The place (top group) of a synset."""
     return category_of(wn, offset).place

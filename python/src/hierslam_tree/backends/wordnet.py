@@ -103,12 +103,15 @@ def choose_sense(wn: WordNet, name: str) -> str | None:
 
 def choose_function_sense(wn: WordNet, name: str) -> str | None:
     """As ``choose_sense``, but among equally indoor senses one that a function
-    category's landmark claims comes first ("cushion" the pillow, not the damper)."""
+    category's landmark claims comes first ("cushion" the pillow, not the damper),
+    then one of everyday usage: a sense filed under a topic domain no category
+    names is a specialist's ("plate" the dish, not baseball's home plate)."""
     senses = wn.lookup(name)
     if not senses:
         return None
     return min(enumerate(senses), key=lambda p: (sense_penalty(wn, p[1]),
                                                  not categories.has_landmark(wn, p[1]),
+                                                 categories.specialist(wn, p[1]),
                                                  p[0]))[1]
 
 
