@@ -43,11 +43,11 @@ TEST(ClassTree, ReplicaTree) {
   const ClassTree tree = ClassTree::load(tree_path("replica"));
   EXPECT_EQ(tree.name(), "replica");
   EXPECT_EQ(tree.num_classes(), 102);
-  EXPECT_EQ(tree.dims(), 29);
-  EXPECT_EQ(tree.levels(), (std::vector<int>{3, 4, 5, 5, 3, 4, 5}));
+  EXPECT_EQ(tree.dims(), 27);
+  EXPECT_EQ(tree.levels(), (std::vector<int>{3, 5, 7, 4, 4, 4}));
   EXPECT_EQ(tree.level_offset(0), 0);
   EXPECT_EQ(tree.level_offset(1), 3);
-  EXPECT_EQ(tree.level_offset(7), 29);
+  EXPECT_EQ(tree.level_offset(6), 27);
   EXPECT_EQ(tree.children(-1).size(), 3u);
   expect_round_trip(tree);
 }
@@ -55,7 +55,7 @@ TEST(ClassTree, ReplicaTree) {
 TEST(ClassTree, ScanNetTrees) {
   const ClassTree raw = ClassTree::load(tree_path("scannet"));
   EXPECT_EQ(raw.num_classes(), 550);
-  EXPECT_EQ(raw.dims(), 72);
+  EXPECT_EQ(raw.dims(), 57);
   EXPECT_EQ(raw.classes().back().id, 1357);  // sparse raw ids
   EXPECT_EQ(raw.class_index(12), -1);   // a gap in them
   EXPECT_EQ(raw.class_index(1358), -1);

@@ -89,7 +89,7 @@ TEST(Decode, PathTakesTheBestWholePathWhereGreedyDoesNot) {
   EXPECT_EQ(path[1], 23);
 }
 
-// On the Replica tree (7 levels, 102 classes) and random embeddings, the path decoder returns
+// On the Replica tree (6 levels, 102 classes) and random embeddings, the path decoder returns
 // the class whose path has the largest sum of slot values, found by trying every class, and
 // never a path that scores below greedy's.
 TEST(Decode, PathIsTheBestOfEveryClassPath) {

@@ -194,14 +194,14 @@ TEST(SlamRun, HierarchicalSemanticsLearnAndResume) {
   full.semantic_mode = "hier";
   full.tree_path = std::string(HIERSLAM_SOURCE_DIR) + "/data/trees/replica.json";
   const RunMetrics m = run_slam(*dataset, config, full);
-  ASSERT_EQ(m.miou_levels_pct.size(), 7u);
+  ASSERT_EQ(m.miou_levels_pct.size(), 6u);
   EXPECT_GT(m.values.at("miou_pct"), 80.0);
   for (size_t l = 0; l < m.miou_levels_pct.size(); ++l)
     EXPECT_GT(m.miou_levels_pct[l], 40.0) << "level " << l;
   EXPECT_GT(m.values.at("semantic_bytes"), 0.0);
   for (const char* f : {"semantic_head.json", "renders/frame000000_semantic.png"})
     EXPECT_TRUE(fs::exists(fs::path(full.out_dir) / f)) << f;
-  EXPECT_EQ(load_map_ply((fs::path(full.out_dir) / "map.ply").string()).semantic_dims(), 29);
+  EXPECT_EQ(load_map_ply((fs::path(full.out_dir) / "map.ply").string()).semantic_dims(), 27);
 
   // F and its optimizer state travel in the checkpoint: resume stays bit for bit.
   RunOptions part = full;
@@ -255,11 +255,11 @@ TEST(SlamRun, FlatSemanticsAreScoredPerLevelOfTheTree) {
   short_opts.max_frames = 5;
   const auto short_dataset = open_dataset("replica", sequence_root().string(), "room", short_opts);
   const RunMetrics mf = run_slam(*short_dataset, config, flat);
-  ASSERT_EQ(mf.miou_levels_pct.size(), 7u);
+  ASSERT_EQ(mf.miou_levels_pct.size(), 6u);
   EXPECT_GT(mf.values.at("miou_pct"), 80.0);
   EXPECT_GT(mf.miou_levels_pct[0], 80.0);
   EXPECT_EQ(load_map_ply((fs::path(flat.out_dir) / "map.ply").string()).semantic_dims(), 102);
-  // 102 floats per Gaussian at least (the hierarchical mode's tree has 29).
+  // 102 floats per Gaussian at least (the hierarchical mode's tree has 27).
   EXPECT_GE(mf.values.at("semantic_bytes"), mf.values.at("num_gaussians") * 102 * sizeof(float));
 }
 

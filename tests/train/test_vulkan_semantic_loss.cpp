@@ -2,8 +2,8 @@
 // train/vulkan/semantic_loss.h) against hierslam::semantic_loss() (src/semantics, float
 // per-pixel maths, double sums; the reference): the values (mean L_inter, mean L_cross) to 1e-5
 // relative, grad_semantics and F's gradient (dL/dW, dL/db) to 1e-4 relative with an absolute
-// floor of 1e-6 x the field's largest |value|. The trees of data/trees/replica.json (D = 29,
-// K = 102) and scannet.json (D = 72, K = 550), a small hand-made tree (D = 4), flat trees (one
+// floor of 1e-6 x the field's largest |value|. The trees of data/trees/replica.json (D = 27,
+// K = 102) and scannet.json (D = 57, K = 550), a small hand-made tree (D = 4), flat trees (one
 // level, D = K = 128: the widest register kernels; D = K = 550: the wide kernels), F with its
 // seeded random initialisation, normal embeddings, labels over the tree's classes (void
 // included: SemanticLossOptions counts it by default) and some unknown ids (ignored); cross
