@@ -121,3 +121,23 @@ def test_build_records_and_replays_bit_for_bit(server, tmp_path, monkeypatch):
     classes.write_text("chair\nsofa\ndesk\ntable\ncup\nplate\nbowl\n")
     assert main(["build", "--classes", str(classes), "--backend", "replay",
                  "--replay", str(transcript), "--out", str(replayed), "--theta", "3"]) == 2
+
+
+def test_function_seeding_records_and_replays(server, tmp_path, monkeypatch):
+    # Two tiers of "assign" questions and a hold: the same transcript format, replayed exactly.
+    classes = tmp_path / "classes.txt"
+    classes.write_text("chair\nsofa\ndesk\ntable\ncup\nplate\n")
+    monkeypatch.setenv("OPENAI_BASE_URL", server)
+    monkeypatch.setenv("HIERSLAM_LLM_RETRIES", "0")
+    online, replayed = tmp_path / "f.json", tmp_path / "again" / "f.json"
+    args = ["--classes", str(classes), "--seed-top", "function", "--hold", "1",
+            "--max-rounds", "1"]
+    assert main(["build", *args, "--backend", "openai", "--out", str(online)]) == 0
+    monkeypatch.setenv("OPENAI_BASE_URL", "http://127.0.0.1:9/v1")
+    assert main(["build", *args, "--backend", "replay", "--replay",
+                 str(tmp_path / "f.transcript.json"), "--out", str(replayed)]) == 0
+    assert replayed.read_bytes() == online.read_bytes()
+    doc = json.loads(online.read_text())
+    assert doc["source"]["seed_top"] == "function" and doc["source"]["hold"] == 1
+    asks = json.loads((tmp_path / "f.transcript.json").read_text())
+    assert "assign" in json.dumps(asks)

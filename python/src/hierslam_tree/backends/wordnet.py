@@ -20,7 +20,11 @@ into one group "other things".
 "Assign" requests (seeding) are answered by rules: on the hypernyms for the
 geometric seedings (size, shape), by ``categories`` (landmarks, lexicographer
 files, domains, part holonyms, glosses) for the function seeding, where void
-goes with the building.  No grouping column of a dataset is read.
+goes with the building.  On the function seeding's first question the senses
+are chosen again with the categories in view (``choose_function_sense``), a
+dataset's synset kept only where it names the class (``names_the_class``),
+and a class's plan path then starts at the landmark that placed it.  No
+grouping column of a dataset is read.
 """
 from __future__ import annotations
 
@@ -105,7 +109,7 @@ def choose_function_sense(wn: WordNet, name: str) -> str | None:
     """As ``choose_sense``, but among equally indoor senses one that a function
     category's landmark claims comes first ("cushion" the pillow, not the damper),
     then one of everyday usage: a sense filed under a topic domain no category
-    names is a specialist's ("plate" the dish, not baseball's home plate)."""
+    names is a specialist's ("plate" is not baseball's home plate)."""
     senses = wn.lookup(name)
     if not senses:
         return None
