@@ -501,8 +501,14 @@ inline void blend_forward_impl(const GaussianView<float>& g, const Projected<flo
           done[r][s] = outside_image;
         }
       }
-      if constexpr (kSB != 0) std::fill(sem.begin(), sem.end(), splat(0.f));
-      if constexpr (kSampled) semantic_lane_bits(semantic_pixels, tx0, ty0, W, H, sampled);
+      if constexpr (kSB != 0 && !kSampled) std::fill(sem.begin(), sem.end(), splat(0.f));
+      if constexpr (kSampled) {  // only the set's pixels accumulate (and are written out)
+        semantic_lane_bits(semantic_pixels, tx0, ty0, W, H, sampled);
+        for (int r = 0; r < 16; ++r)
+          for (int s = 0; s < kStrips; ++s)
+            for (uint32_t bits = sampled[r][s]; bits; bits &= bits - 1)
+              std::fill_n(&sem[size_t(r * 16 + s * kRegisterLanes + __builtin_ctz(bits)) * SB], SB, splat(0.f));
+      }
       const auto any_live = [&] {
         uint32_t live = 0;
         for (int s = 0; s < kStrips; ++s) live |= live_rows[s];
@@ -751,7 +757,7 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
           __builtin_prefetch(&proj.opacity[ga]);
           __builtin_prefetch(&proj.p_cam[3 * ga + 2]);
           __builtin_prefetch(&g.colors[3 * ga]);
-          if constexpr (kSB != 0) prefetch_lines(&g.semantics[size_t(g.semantic_dims) * ga], DS);
+          if constexpr (kSB != 0 && !kSampled) prefetch_lines(&g.semantics[size_t(g.semantic_dims) * ga], DS);
         }
         const uint32_t slot = bins.slots[k];
         const uint32_t gi = bins.slot_owner[slot];
