@@ -1,7 +1,7 @@
 #pragma once
 // A whole SLAM run over a dataset, with its outputs (the README's outputs table):
 // traj_est.txt / traj_gt.txt, metrics.json, map.ply, renders/, trajectory.png, config.json,
-// and checkpoints/ every config.checkpoint_every frames, from which resume continues. While it
+// frames.jsonl (a line per frame as it completes) and camera.json, and checkpoints/ every config.checkpoint_every frames, from which resume continues. While it
 // runs, keyframes beyond mapping.keyframe_memory_mb are spilled to keyframes.bin (removed when
 // run_slam returns).
 #include <functional>
@@ -29,6 +29,10 @@ struct RunOptions {
   TreeDecoder decoder = TreeDecoder::PathWithHead;
   /// Called after every frame with its report, the frames done and the total.
   std::function<void(const FrameReport&, size_t done, size_t total)> on_frame;
+  /// Called after every frame, before on_frame, with the system as it is then (its map,
+  /// trajectory, keyframes), the frame and its report: for viewers that show the map as it
+  /// grows. It must not keep references past the call.
+  std::function<void(const SlamSystem&, const Frame&, const FrameReport&)> on_step;
   /// Called for messages worth a line of the log (failed tracks, checkpoints, evaluation).
   std::function<void(const std::string&)> on_message;
   /// Polled between frames; returning true stops the run after writing a checkpoint and the

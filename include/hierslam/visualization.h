@@ -20,6 +20,10 @@ ImageF colorize_depth(const ImageF& depth, float max_depth);
 /// top-left corner; written as PNG.
 void save_panel_png(const std::string& path, const std::vector<ImageF>& images,
                     const std::vector<std::string>& labels = {});
+/// Images of ids (class or tree-node ids) of the same height side by side, as one 16-bit
+/// single-channel PNG (W_total x H): the ids behind a colourised panel, for readers that need
+/// them. Ids outside [0, 65534] are written as 65535.
+void save_id_panel_png(const std::string& path, const std::vector<ImageI32>& images);
 
 /// A top view of camera centres: the estimate and (when not empty) the ground truth, drawn in
 /// the plane of the trajectory's two main directions, with a metre scale. Written as PNG.

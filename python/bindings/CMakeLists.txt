@@ -63,12 +63,15 @@ file(GLOB _hs_py_files CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/python/src/hierslam/*.py
   ${PROJECT_SOURCE_DIR}/python/src/hierslam/*.pyi
   ${PROJECT_SOURCE_DIR}/python/src/hierslam/py.typed)
+# The viewer subpackage (hierslam.viz; its Rerun dependency is an optional extra).
+file(GLOB _hs_viz_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/src/hierslam/viz/*.py)
 set(_hs_stamp ${CMAKE_CURRENT_BINARY_DIR}/python_files.stamp)
 add_custom_command(OUTPUT ${_hs_stamp}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/python/hierslam
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/python/hierslam/viz
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${_hs_py_files} ${CMAKE_BINARY_DIR}/python/hierslam/
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${_hs_viz_files} ${CMAKE_BINARY_DIR}/python/hierslam/viz/
   COMMAND ${CMAKE_COMMAND} -E touch ${_hs_stamp}
-  DEPENDS ${_hs_py_files}
+  DEPENDS ${_hs_py_files} ${_hs_viz_files}
   COMMENT "hierslam: Python package files into ${CMAKE_BINARY_DIR}/python/hierslam")
 add_custom_target(hierslam_python_files DEPENDS ${_hs_stamp})
 add_dependencies(hierslam_python hierslam_python_files)

@@ -390,7 +390,7 @@ void init_slam(py::module_& m) {
   m.def("run_slam",
         [](const Dataset& d, const SlamConfig& config, const std::string& out_dir, bool resume,
            const std::string& backend, const std::string& semantic_mode, const std::string& tree,
-           const std::string& decoder, bool progress, const py::object& on_frame) {
+           const std::string& decoder, bool progress, const py::object& on_frame, const py::object& on_step) {
           make_backend(backend);  // ValueError now rather than a C++ error later
           RunOptions o;
           o.out_dir = out_dir, o.resume = resume, o.backend = backend;
@@ -410,6 +410,13 @@ void init_slam(py::module_& m) {
             }
             if (!on_frame.is_none()) on_frame(r, done, total);
           };
+          if (!on_step.is_none())
+            o.on_step = [&](const SlamSystem& slam, const Frame& frame, const FrameReport& r) {
+              py::gil_scoped_acquire gil;
+              // The map is copied only when a mapping step changed it (tracking leaves it as it was).
+              py::object map = r.mapped ? py::cast(PyGaussianMap(GaussianMap(slam.map()))) : py::none();
+              on_step(frame, r, pose_to_numpy(slam.trajectory().back()), map);
+            };
           o.on_message = [&](const std::string& msg) {
             if (!progress) return;
             py::gil_scoped_acquire gil;
@@ -437,11 +444,13 @@ void init_slam(py::module_& m) {
         py::arg("dataset"), py::arg("config"), py::arg("out_dir"), py::kw_only(), py::arg("resume") = false,
         py::arg("backend") = "cpu", py::arg("semantic_mode") = "none", py::arg("tree") = "",
         py::arg("decoder") = "path_head", py::arg("progress") = true, py::arg("on_frame") = py::none(),
+        py::arg("on_step") = py::none(),
         "Run SLAM over every frame of `dataset` as hierslam_run does, writing its outputs "
         "(traj_est.txt, metrics.json, map.ply, renders/, checkpoints/ ...) into out_dir. "
         "semantic_mode \"none\", \"flat\" or \"hier\" with `tree` a tree file (docs/formats.md, \"Class-tree file\"; "
         "the dataset must have labels); decoder \"path_head\" (default), \"path\" or \"greedy\" decodes hier mode's levels "
-        "(miou_levels_pct; the greedy figures are in miou_levels_greedy_pct either way). on_frame(report, done, total) is called after every frame. Ctrl-C stops after a "
+        "(miou_levels_pct; the greedy figures are in miou_levels_greedy_pct either way). on_frame(report, done, total) is called after every frame; on_step(frame, report, world_to_camera, gaussian_map) before it, "
+        "with the frame as tracked, its estimate ((4, 4)) and, after a mapping step, a copy of the map (else None): for viewers. Ctrl-C stops after a "
         "checkpoint (resume=True continues) and raises KeyboardInterrupt. Returns RunMetrics.");
 
   py::class_<AteResult>(m, "AteResult", "Absolute trajectory error of camera centres (metres).")

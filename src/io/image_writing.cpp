@@ -90,6 +90,26 @@ void save_panel_png(const std::string& path, const std::vector<ImageF>& images,
   write_png(path, panel);
 }
 
+void save_id_panel_png(const std::string& path, const std::vector<ImageI32>& images) {
+  if (images.empty()) throw Error(path + ": no images for the panel");
+  int width = 0;
+  for (const auto& im : images) {
+    if (im.height != images[0].height) throw Error(path + ": panel images differ in height");
+    width += im.width;
+  }
+  cv::Mat panel(images[0].height, width, CV_16UC1);
+  int left = 0;
+  for (const auto& im : images) {
+    for (int y = 0; y < im.height; ++y)
+      for (int x = 0; x < im.width; ++x) {
+        const int32_t id = im.at(x, y);
+        panel.at<uint16_t>(y, left + x) = id >= 0 && id < 65535 ? uint16_t(id) : uint16_t(65535);
+      }
+    left += im.width;
+  }
+  write_png(path, panel);
+}
+
 }  // namespace hierslam
 
 namespace hierslam {

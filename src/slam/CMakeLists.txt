@@ -16,6 +16,7 @@ hierslam_add_layer(slam
   mapping/densify.cpp
   mapping/optimize_map.cpp
   mapping/window_visibility.cpp
+  run_files/frame_log.cpp
   run.cpp)
 target_link_libraries(hierslam_slam PUBLIC hierslam_core hierslam_raster hierslam_io hierslam_semantics hierslam_train
   PRIVATE hierslam_losses hierslam_eval hierslam_optim OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)

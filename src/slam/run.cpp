@@ -21,6 +21,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "slam/run_files/frame_log.h"
+
 namespace hierslam {
 namespace fs = std::filesystem;
 namespace {
@@ -231,13 +233,20 @@ void score_semantics(const Frame& f, const RenderResult& r, const SemanticTraine
       e.miou_levels_greedy[size_t(l)].push_back(frame_miou(level_tree.level_labels(f.labels, l), greedy[size_t(l)]));
   }
   std::vector<ImageF> panel{colorize(f.labels), colorize(predicted)};
+  std::vector<ImageI32> ids{f.labels, predicted};
   std::vector<std::string> labels{"labels", "prediction"};
   for (int l = 0; l < levels; ++l) {
     e.miou_levels[size_t(l)].push_back(frame_miou(level_tree.level_labels(f.labels, l), nodes[size_t(l)]));
     panel.push_back(colorize(nodes[size_t(l)]));
+    ids.push_back(nodes[size_t(l)]);
     labels.push_back("level " + std::to_string(l));
   }
   save_panel_png(panel_file.string(), panel, labels);
+  // The same tiles as ids (class ids, then each level's node ids), for hierslam-view's labelled
+  // images: the colours of the panel cannot be mapped back to classes.
+  fs::path ids_file = panel_file;
+  ids_file.replace_extension();
+  save_id_panel_png(ids_file.string() + "_ids.png", ids);
 }
 
 std::string frame_file(const char* pattern, size_t i) {
@@ -403,6 +412,7 @@ FramesStop process_frames(SlamSystem& slam, const Dataset& dataset, const RunOpt
                           const std::optional<ClassTree>& level_tree, Totals& totals,
                           const std::function<void()>& write_checkpoint, const Say& say) {
   const size_t N = dataset.size();
+  FrameLog frame_log(fs::path(options.out_dir) / "frames.jsonl", slam.frames_processed());
   const int checkpoint_every = slam.config().checkpoint_every;
   const std::string resume = ", resume with --resume " + options.out_dir;
   std::set<int> unknown_labels;  // label ids not in the tree, said once each
@@ -423,8 +433,12 @@ FramesStop process_frames(SlamSystem& slam, const Dataset& dataset, const RunOpt
       return {true, i, "interrupted in frame " + std::to_string(i) + ": checkpoint of the " + std::to_string(i) +
                            " completed frames written" + resume};
     }
-    totals.wall_seconds += seconds_since(t0);
+    const double frame_seconds = seconds_since(t0);
+    totals.wall_seconds += frame_seconds;
     add_frame(totals, report, say);
+    frame_log.append(report, dataset.timestamp(i), slam.trajectory().back(), frame_seconds, slam.map().size(),
+                     slam.keyframe_count());
+    if (options.on_step) options.on_step(slam, frame, report);
     if (options.on_frame) options.on_frame(report, i + 1, N);
     if (checkpoint_every > 0 && (i + 1) % size_t(checkpoint_every) == 0 && i + 1 < N) write_checkpoint();
   }
@@ -481,6 +495,7 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
   fs::create_directories(out / "checkpoints");
   fs::create_directories(out / "renders");
   if (!options.resume) write_text(out / "config.json", slam_config_to_json(config) + "\n");
+  write_camera_json(out / "camera.json", dataset.intrinsics());
 
   const auto write_checkpoint = [&] {
     slam.save_checkpoint(checkpoint.string());

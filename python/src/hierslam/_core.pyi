@@ -422,7 +422,8 @@ class RunMetrics:
 def run_slam(dataset: Dataset, config: SlamConfig, out_dir: str, *, resume: bool = False,
              backend: str = "cpu", semantic_mode: str = "none", tree: str = "",
              decoder: str = "path_head", progress: bool = True,
-             on_frame: Optional[Callable[[FrameReport, int, int], None]] = None) -> RunMetrics:
+             on_frame: Optional[Callable[[FrameReport, int, int], None]] = None,
+             on_step: Optional[Callable[[Frame, FrameReport, npt.NDArray[np.float64], Optional[GaussianMap]], None]] = None) -> RunMetrics:
     """Run SLAM over `dataset` as hierslam_run does, writing its outputs into out_dir."""
 
 class AteResult:
