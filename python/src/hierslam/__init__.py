@@ -67,7 +67,6 @@ from ._core import (  # noqa: F401  (re-exported)
     read_tum_trajectory,
     render,
     render_backward,
-    run_slam,
     save_color_png,
     save_depth_png,
     save_map_ply,
@@ -94,6 +93,38 @@ def load_config(source: Union[str, "_os.PathLike[str]", Mapping[str, Any]]) -> S
     if isinstance(source, Mapping):
         return _core.parse_slam_config(_json.dumps(dict(source)), "config dict")
     return _core.load_slam_config(_os.fspath(source))
+
+
+def run_slam(dataset: Dataset, config: SlamConfig, out_dir: str, *, viewer: Any = None,
+             on_step: Any = None, **options: Any) -> RunMetrics:
+    """Run SLAM over every frame of `dataset` as hierslam_run does, writing its outputs into
+    out_dir (the C++ run; the options of hierslam._core.run_slam: resume, backend,
+    semantic_mode, tree, decoder, progress, on_frame, on_step).
+
+    viewer: watch the run live in Rerun (the optional extra ``pip install "./python[viewer]"``):
+    ``"spawn"`` (the native viewer), ``"serve"`` (the web viewer on 127.0.0.1), ``"save:PATH.rrd"``
+    (a recording file), or a ``hierslam.viz.Logger``. It logs every frame's camera, images, the
+    map rendered at the estimate and the statistics, and the map after each mapping step; a
+    given on_step is still called.
+    """
+    if viewer is None:
+        return _core.run_slam(dataset, config, _os.fspath(out_dir), on_step=on_step, **options)
+    from . import viz  # ImportError with the install hint when Rerun is missing
+
+    logger = viewer if isinstance(viewer, viz.Logger) else viz.Logger.open(
+        viewer, name=_os.path.basename(_os.path.normpath(_os.fspath(out_dir))))
+    tree = Tree.load(options["tree"]) if options.get("semantic_mode", "none") != "none" and options.get("tree") else None
+    gt = [dataset.ground_truth(i) for i in range(len(dataset))]
+    logger.log_setup(dataset.intrinsics, tree=tree, ground_truth=[g for g in gt if g is not None])
+
+    def step(frame, report, world_to_camera, gaussian_map):
+        logger.on_step(frame, report, world_to_camera, gaussian_map)
+        if on_step is not None:
+            on_step(frame, report, world_to_camera, gaussian_map)
+
+    metrics = _core.run_slam(dataset, config, _os.fspath(out_dir), on_step=step, **options)
+    logger.flush()
+    return metrics
 
 
 __all__ = [name for name in dir() if not name.startswith("_")

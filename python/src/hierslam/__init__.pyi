@@ -2,7 +2,10 @@
 from __future__ import annotations
 
 import os
-from typing import Any, Mapping, Union
+from typing import Any, Callable, Mapping, Optional, Union
+
+import numpy as np
+import numpy.typing as npt
 
 from ._core import (
     AteResult as AteResult,
@@ -38,7 +41,6 @@ from ._core import (
     read_tum_trajectory as read_tum_trajectory,
     render as render,
     render_backward as render_backward,
-    run_slam as run_slam,
     save_color_png as save_color_png,
     save_depth_png as save_depth_png,
     save_map_ply as save_map_ply,
@@ -56,3 +58,12 @@ __version__: str
 
 def load_config(source: Union[str, os.PathLike[str], Mapping[str, Any]]) -> SlamConfig:
     """Read a SLAM config from a JSON path or a dict of the same shape."""
+
+def run_slam(dataset: Dataset, config: SlamConfig, out_dir: Union[str, os.PathLike[str]], *,
+             viewer: Any = None,
+             on_step: Optional[Callable[[Frame, FrameReport, npt.NDArray[np.float64], Optional[GaussianMap]], None]] = None,
+             resume: bool = False, backend: str = "cpu", semantic_mode: str = "none", tree: str = "",
+             decoder: str = "path_head", progress: bool = True,
+             on_frame: Optional[Callable[[FrameReport, int, int], None]] = None) -> RunMetrics:
+    """Run SLAM over `dataset` as hierslam_run does; viewer ("spawn", "serve", "save:PATH.rrd" or a
+    hierslam.viz.Logger) watches it live in Rerun."""

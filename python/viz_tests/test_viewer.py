@@ -1,0 +1,237 @@
+"""hierslam.viz: a tiny run logged live and a run folder turned into a recording, read back
+with Rerun's API; the web viewer in headless Chromium."""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+import urllib.request
+
+import numpy as np
+import pytest
+
+import hierslam
+from hierslam import viz
+from hierslam.viz import cli
+from hierslam.viz import entities as E
+from hierslam.viz.recording import free_port
+
+from conftest import FRAMES, TREE
+from headless_chromium import distinct_colours, find_chromium, screenshot_when_drawn
+from recording_reader import Recording
+
+LEVELS = hierslam.Tree.load(TREE).num_levels
+
+
+def frame_records(run_dir):
+    with open(os.path.join(run_dir, "frames.jsonl")) as f:
+        return [json.loads(line) for line in f]
+
+
+def per_frame_entities():
+    """What every frame logs, live and from a run folder."""
+    return [E.CAMERA, E.PATH_ESTIMATE, E.GAUSSIANS, E.KEYFRAMES, E.SECONDS_PER_FRAME]
+
+
+def test_analytics_are_off():
+    import rerun_bindings
+    assert rerun_bindings.analytics_allowed() is False
+
+
+def test_live_run_logs_every_frame(live_run):
+    out, rrd, metrics = live_run
+    rec = Recording(rrd)
+    for entity in per_frame_entities() + [E.INPUT_COLOR, E.INPUT_DEPTH, E.RENDER_COLOR, E.RENDER_DEPTH, E.LABELS]:
+        assert rec.frames_of(entity) == set(range(FRAMES)), entity
+    for level in range(LEVELS):
+        assert rec.frames_of(E.LEVEL.format(level)) == set(range(FRAMES))
+    # Frame 0 is not tracked: the tracking figures start at frame 1.
+    assert rec.frames_of(E.TRACKING_LOSS) == set(range(1, FRAMES))
+    assert rec.frames_of(E.TRACKING_ITERATIONS) == set(range(1, FRAMES))
+    # The map after each mapping step, as the run's frames.jsonl says they happened.
+    mapped = {r["frame"] for r in frame_records(out) if r["mapped"]}
+    assert mapped and rec.frames_of(E.MAP) == mapped
+    for level in range(LEVELS):
+        assert rec.frames_of(E.MAP_LEVEL.format(level)) == mapped
+    assert "/" + E.PATH_GROUND_TRUTH in rec.static
+    # The last map logged is the run's final map (no mapping after it), every Gaussian of it.
+    final = rec.values(E.MAP, "Points3D:positions")[-1]
+    assert len(final) == metrics["num_gaussians"]
+    # The camera follows the estimate: the last transform is the last line of traj_est.txt.
+    c2w = hierslam.read_tum_trajectory(os.path.join(out, "traj_est.txt"))[-1].camera_to_world
+    assert np.allclose(rec.values(E.CAMERA, "Transform3D:translation")[-1], c2w[:3, 3], atol=1e-5)
+
+
+def test_map_points_within_budget(live_run):
+    out, _, metrics = live_run
+    n = int(metrics["num_gaussians"])
+    budget = n // 3
+    rrd = os.path.join(os.path.dirname(out), "budget.rrd")
+    logger = viz.Logger.open("save:" + rrd, point_budget=budget)
+    viz.log_run_folder(out, logger, say=lambda m: None)
+    logger.rec.flush()
+    logger.rec.disconnect()
+    rec = Recording(rrd)
+    for entity in [E.MAP] + [E.MAP_LEVEL.format(level) for level in range(LEVELS)]:
+        sizes = [len(p) for p in rec.values(entity, "Points3D:positions")]
+        assert sizes == [budget], (entity, sizes)
+    radii = rec.values(E.MAP, "Points3D:radii")[-1]
+    assert 0 < min(radii) and max(radii) < 1.0  # the Gaussians' radii, metres
+
+
+def test_subsample_is_deterministic_and_bounded():
+    from hierslam.viz.map_points import subsample_indices
+    a, b = subsample_indices(1000, 300), subsample_indices(1000, 300)
+    assert len(a) == 300 and np.array_equal(a, b) and len(np.unique(a)) == 300
+    assert np.array_equal(subsample_indices(10, 300), np.arange(10))
+    with pytest.raises(ValueError):
+        subsample_indices(10, 0)
+
+
+def test_semantic_annotations_name_the_tree(live_run):
+    _, rrd, _ = live_run
+    rec = Recording(rrd)
+    tree = hierslam.Tree.load(TREE)
+    for entity, expected in ((E.LEVELS, tree.nodes), (E.MAP_LEVELS, tree.nodes), (E.CLASSES, tree.classes)):
+        ((context,),) = rec.values(entity, "AnnotationContext:context")  # one row, one context
+        named = {c["class_id"]: c["class_description"]["info"]["label"] for c in context}
+        assert named == {n.id: n.name for n in expected}, entity
+    # The decoded levels are node ids of the tree, each of its own level.
+    level_of = {n.id: n.level for n in tree.nodes}
+    for level in range(LEVELS):
+        ids = np.array(rec.values(E.MAP_LEVEL.format(level), "Points3D:class_ids")[-1])
+        assert ids.size and all(level_of[int(i)] == level for i in np.unique(ids))
+
+
+def view_folder(run_dir, rrd, *extra):
+    return cli.main([run_dir, "--save", rrd, *extra])
+
+
+def test_view_folder_gives_the_same_entities(live_run, tmp_path):
+    out, live_rrd, _ = live_run
+    rrd = str(tmp_path / "folder.rrd")
+    assert view_folder(out, rrd) == 0
+    live, folder = Recording(live_rrd), Recording(rrd)
+    # Everything the live run logged, plus what only the finished run has (the prediction,
+    # which needs F, and metrics.json).
+    assert live.entities <= folder.entities, live.entities - folder.entities
+    assert folder.entities - live.entities == {"/" + E.PREDICTION, "/" + E.METRICS}
+    for entity in per_frame_entities():
+        assert folder.frames_of(entity) == set(range(FRAMES)), entity
+    # The panels are logged at the evaluated frames (renders/frame%06d.png).
+    evaluated = {int(n[5:11]) for n in os.listdir(os.path.join(out, "renders")) if n.endswith("_semantic_ids.png")}
+    assert evaluated and folder.frames_of(E.PREDICTION) == evaluated
+    assert folder.frames_of(E.RENDER_COLOR) == evaluated
+    assert folder.frames_of(E.MAP) == {FRAMES - 1}
+
+
+def test_view_folder_missing_and_bad_files(live_run, tmp_path, capsys):
+    out, _, _ = live_run
+    partial = str(tmp_path / "partial")
+    shutil.copytree(out, partial)
+    os.remove(os.path.join(partial, "map.ply"))
+    assert view_folder(partial, str(tmp_path / "a.rrd")) == 0
+    assert "map.ply is missing" in capsys.readouterr().err
+    assert "/" + E.MAP not in Recording(str(tmp_path / "a.rrd")).entities
+
+    with open(os.path.join(partial, "frames.jsonl"), "a") as f:
+        f.write("{not json\n")
+    assert view_folder(partial, str(tmp_path / "b.rrd")) == 2
+    err = capsys.readouterr().err
+    assert "frames.jsonl, line 7" in err and "not a JSON object" in err
+
+    os.remove(os.path.join(partial, "frames.jsonl"))
+    with open(os.path.join(partial, "camera.json"), "w") as f:
+        f.write('{"fx": 1}')
+    assert view_folder(partial, str(tmp_path / "c.rrd")) == 2
+    assert "camera.json: expected numbers" in capsys.readouterr().err
+
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert view_folder(str(empty), str(tmp_path / "d.rrd")) == 2
+    assert "neither frames.jsonl nor traj_est.txt" in capsys.readouterr().err
+    assert view_folder(str(tmp_path / "nowhere"), str(tmp_path / "e.rrd")) == 2
+    assert "no such folder" in capsys.readouterr().err
+
+
+def test_streaming_api_with_a_logger(sequence, tmp_path):
+    ds = hierslam.open_dataset("replica", *sequence, downscale=0.5, max_frames=3)
+    config = hierslam.load_config({"tracking": {"iterations": 5}, "mapping": {"iterations": 5, "map_every": 2}})
+    slam = hierslam.Slam(config, ds.intrinsics, len(ds))
+    rrd = str(tmp_path / "stream.rrd")
+    logger = viz.Logger.open("save:" + rrd, point_budget=1000)
+    logger.log_setup(ds.intrinsics)
+    for frame in ds:
+        logger.log_step(slam, frame, slam.step(frame))
+    logger.rec.flush()
+    logger.rec.disconnect()
+    rec = Recording(rrd)
+    assert rec.frames_of(E.CAMERA) == {0, 1, 2}
+    assert rec.frames_of(E.MAP) == {r.index for r in slam.reports if r.mapped}
+    assert rec.values(E.KEYFRAMES, "Scalars:scalars")[-1] == [slam.keyframe_count]
+    assert all(len(p) <= 1000 for p in rec.values(E.MAP, "Points3D:positions"))
+
+
+def test_bad_viewer_arguments(sequence, tmp_path):
+    ds = hierslam.open_dataset("replica", *sequence, max_frames=1)
+    with pytest.raises(ValueError, match="viewer 'nowhere'"):
+        hierslam.run_slam(ds, hierslam.load_config({}), str(tmp_path / "x"), viewer="nowhere")
+    with pytest.raises(ValueError, match="point_budget"):
+        viz.Logger.open("save:" + str(tmp_path / "y.rrd"), point_budget=0)
+    with pytest.raises(SystemExit):
+        cli.main(["--live", str(tmp_path)])
+
+
+def test_live_command_line(sequence, tmp_path):
+    """hierslam-view --live -- hierslam_run ...: the frames while it runs, then the map."""
+    run = os.environ.get("HIERSLAM_RUN") or shutil.which("hierslam_run")
+    if not run:
+        pytest.skip("hierslam_run not found (ctest sets HIERSLAM_RUN)")
+    out, rrd = str(tmp_path / "run"), str(tmp_path / "live_cli.rrd")
+    root, seq = sequence
+    rc = cli.main(["--live", "--save", rrd, "--", run, "--dataset", "replica", "--data-root", root, "--seq", seq,
+                   "--config", os.path.join(os.path.dirname(TREE), "..", "..", "configs", "replica_fast.json"),
+                   "--out", out, "--quiet"])
+    assert rc == 0
+    rec = Recording(rrd)
+    for entity in per_frame_entities():
+        assert rec.frames_of(entity) == set(range(FRAMES)), entity
+    assert rec.frames_of(E.MAP) == {FRAMES - 1}
+
+
+def wait_for_http(url, timeout=60):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        try:
+            with urllib.request.urlopen(url, timeout=5) as r:
+                if r.status == 200:
+                    return
+        except OSError:
+            time.sleep(0.5)
+    raise TimeoutError(f"{url} did not answer in {timeout} s")
+
+
+def test_web_viewer_in_headless_chromium(live_run, tmp_path):
+    chromium = find_chromium()
+    if not chromium:
+        pytest.skip("Chromium not installed (apt-get install chromium)")
+    out, _, _ = live_run
+    port = free_port()
+    proc = subprocess.Popen([sys.executable, "-m", "hierslam.viz.cli", out, "--serve", "--web-port", str(port)],
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        line = ""
+        while "web viewer on" not in line:
+            line = proc.stderr.readline()
+            assert line, "hierslam-view --serve exited before serving"
+        url = line.split("web viewer on ", 1)[1].strip()
+        assert url.startswith(f"http://127.0.0.1:{port}/")
+        wait_for_http(url)
+        png = screenshot_when_drawn(url, chromium, timeout=120)
+        (tmp_path / "viewer.png").write_bytes(png)
+        # A blank page has a handful of colours; the viewer with a map, images and plots thousands.
+        assert distinct_colours(png) >= 500
+    finally:
+        proc.terminate()
+        proc.wait(timeout=30)
