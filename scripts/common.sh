@@ -35,6 +35,27 @@ install_missing_packages() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
+# What some tests use when it is there and skip without: Chromium for the web viewer's
+# screenshot test (python.viewer). Installed by run_tests.sh when it can be; a failed install
+# (offline, a system without the package) is said and is not an error.
+HIERSLAM_OPTIONAL_TEST_PACKAGES=(chromium)
+
+install_optional_test_packages() {
+  local missing=()
+  for pkg in "${HIERSLAM_OPTIONAL_TEST_PACKAGES[@]}"; do
+    if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
+      missing+=("$pkg")
+    fi
+  done
+  [ ${#missing[@]} -eq 0 ] && return
+  echo "[hierslam] installing for the tests (optional): ${missing[*]}"
+  local sudo=""
+  if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+  local install=($sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}")
+  "${install[@]}" >/dev/null 2>&1 || { $sudo apt-get update -qq >/dev/null 2>&1 && "${install[@]}" >/dev/null 2>&1; } \
+    || echo "[hierslam] could not install ${missing[*]}: the tests that need it skip"
+}
+
 configure_and_build() {
   mkdir -p "$BUILD_DIR"
   echo "[hierslam] configuring $BUILD_DIR (Release)"

@@ -3,6 +3,7 @@
 # (GoogleTest and the Python tests). Usage: scripts/run_tests.sh [extra ctest arguments]
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 install_missing_packages
+install_optional_test_packages
 mkdir -p "$BUILD_DIR"
 configure_and_build
 # Real sample data for the tests that read it (they skip cleanly without it).

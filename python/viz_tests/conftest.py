@@ -23,13 +23,15 @@ os.environ["HOME"] = _home
 os.environ["XDG_CONFIG_HOME"] = os.path.join(_home, "config")
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
-rr = pytest.importorskip("rerun", reason="the Rerun SDK is not installed (pip install \"./python[viewer]\")")
-hierslam = pytest.importorskip("hierslam")
-if not hasattr(hierslam, "render"):  # pragma: no cover
-    pytest.skip("not the compiled hierslam package (PYTHONPATH=<build>/python)", allow_module_level=True)
+try:
+    import rerun  # noqa: F401
+    HAVE_RERUN = True
+except ImportError:
+    HAVE_RERUN = False  # test_viewer.py skips itself
 
-subprocess.run([sys.executable, "-m", "rerun", "analytics", "disable"], check=True,
-               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=120)
+if HAVE_RERUN:
+    subprocess.run([sys.executable, "-m", "rerun", "analytics", "disable"], check=True,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=120)
 
 TREE = os.path.join(REPO, "data", "trees", "replica.json")
 CONFIG = os.path.join(REPO, "configs", "replica_fast.json")
@@ -43,6 +45,7 @@ def pytest_sessionfinish(session, exitstatus):
 @pytest.fixture(scope="session")
 def sequence(tmp_path_factory):
     """6 generated frames of 160x90 (tracked at 80x45 by replica_fast)."""
+    import hierslam
     root = str(tmp_path_factory.mktemp("synth"))
     hierslam.write_synth_sequence(root, "room", frames=FRAMES, width=160, height=90, seed=1)
     return root, "room"
@@ -51,6 +54,7 @@ def sequence(tmp_path_factory):
 @pytest.fixture(scope="session")
 def live_run(sequence, tmp_path_factory):
     """A hierarchical-semantics run watched live: (run folder, its .rrd, the metrics)."""
+    import hierslam
     base = tmp_path_factory.mktemp("live")
     out, rrd = str(base / "run"), str(base / "live.rrd")
     ds = hierslam.open_dataset("replica", *sequence, downscale=0.5)

@@ -11,7 +11,10 @@ import urllib.request
 import numpy as np
 import pytest
 
-import hierslam
+pytest.importorskip("rerun", reason="the Rerun SDK is not installed (pip install \"./python[viewer]\")")
+hierslam = pytest.importorskip("hierslam")
+if not hasattr(hierslam, "render"):  # pragma: no cover
+    pytest.skip("not the compiled hierslam package (PYTHONPATH=<build>/python)", allow_module_level=True)
 from hierslam import viz
 from hierslam.viz import cli
 from hierslam.viz import entities as E
@@ -235,3 +238,22 @@ def test_web_viewer_in_headless_chromium(live_run, tmp_path):
     finally:
         proc.terminate()
         proc.wait(timeout=30)
+
+
+def test_semantic_id_panels_hold_class_and_node_ids(live_run, sequence):
+    """renders/frame%06d_semantic_ids.png: labels | prediction (class ids) | each level's node ids."""
+    from hierslam.viz.run_folder import read_png, split_tiles
+    out, _, _ = live_run
+    tree = hierslam.Tree.load(TREE)
+    level_of = {n.id: n.level for n in tree.nodes}
+    classes = {c.id for c in tree.classes}
+    path = os.path.join(out, "renders", "frame000000_semantic_ids.png")
+    panel = read_png(path)
+    assert panel.dtype == np.uint16 and panel.shape == (45, 80 * (2 + LEVELS))
+    labels, prediction, *levels = split_tiles(panel, 2 + LEVELS, path)
+    ds = hierslam.open_dataset("replica", *sequence, downscale=0.5)
+    assert np.array_equal(labels, ds[0].labels)
+    assert set(np.unique(prediction)) <= classes
+    for level, tile in enumerate(levels):
+        assert all(level_of[int(i)] == level for i in np.unique(tile)), level
+

@@ -33,3 +33,18 @@ if(TARGET hierslam_python)
 else()
   message(STATUS "hierslam_python not built: python.bindings test not added")
 endif()
+
+# The viewer's suite (python/viz_tests, hierslam.viz) through scripts/viewer_tests.sh, which
+# makes <build>/viewer-venv with rerun-sdk once (pip; skipped when offline) and runs pytest
+# there against this build's extension and hierslam_run. The web-viewer test needs Chromium
+# (scripts/run_tests.sh installs Debian's when it can) and skips without it.
+if(TARGET hierslam_python)
+  add_test(NAME python.viewer
+           COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/viewer_tests.sh ${HIERSLAM_PYTHON_EXECUTABLE}
+                   ${HIERSLAM_PYTHON_MODULE_DIR} ${CMAKE_BINARY_DIR}/viewer-venv
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(python.viewer PROPERTIES
+    ENVIRONMENT "HIERSLAM_RUN=${CMAKE_BINARY_DIR}/bin/hierslam_run"
+    SKIP_RETURN_CODE 77
+    TIMEOUT 900)
+endif()

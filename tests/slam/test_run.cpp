@@ -43,6 +43,22 @@ const fs::path& sequence_root() {
   return root;
 }
 
+// frames.jsonl's lines as "frame: pose" (the frame number and the world_to_camera numbers).
+std::vector<std::string> frame_poses(const fs::path& path) {
+  std::vector<std::string> out;
+  std::istringstream in(read_file(path));
+  for (std::string line; std::getline(in, line);) {
+    const size_t frame = line.find("\"frame\":"), pose = line.find("\"world_to_camera\":[");
+    if (frame == std::string::npos || pose == std::string::npos) {
+      out.push_back("bad line: " + line);
+      continue;
+    }
+    out.push_back(line.substr(frame, line.find(',', frame) - frame) + " " +
+                  line.substr(pose, line.find(']', pose) - pose));
+  }
+  return out;
+}
+
 }  // namespace
 
 TEST(SlamRun, ShortSequenceEndToEndWithResume) {
@@ -92,6 +108,12 @@ TEST(SlamRun, ShortSequenceEndToEndWithResume) {
             read_file(fs::path(part.out_dir) / "traj_est.txt"))
       << "a resumed run must give the same trajectory, bit for bit";
   EXPECT_EQ(read_file(fs::path(full.out_dir) / "map.ply"), read_file(fs::path(part.out_dir) / "map.ply"));
+  // frames.jsonl: a line per frame, in order across the stop and the resume, with the poses of
+  // the uninterrupted run (the timings differ).
+  const std::vector<std::string> full_frames = frame_poses(fs::path(full.out_dir) / "frames.jsonl");
+  EXPECT_EQ(full_frames.size(), 12u);
+  EXPECT_EQ(full_frames, frame_poses(fs::path(part.out_dir) / "frames.jsonl"));
+  EXPECT_TRUE(fs::exists(fs::path(full.out_dir) / "camera.json"));
 
   // A checkpoint of another config is refused.
   SlamConfig other = spilling;
@@ -199,7 +221,7 @@ TEST(SlamRun, HierarchicalSemanticsLearnAndResume) {
   for (size_t l = 0; l < m.miou_levels_pct.size(); ++l)
     EXPECT_GT(m.miou_levels_pct[l], 40.0) << "level " << l;
   EXPECT_GT(m.values.at("semantic_bytes"), 0.0);
-  for (const char* f : {"semantic_head.json", "renders/frame000000_semantic.png"})
+  for (const char* f : {"semantic_head.json", "renders/frame000000_semantic.png", "renders/frame000000_semantic_ids.png"})
     EXPECT_TRUE(fs::exists(fs::path(full.out_dir) / f)) << f;
   EXPECT_EQ(load_map_ply((fs::path(full.out_dir) / "map.ply").string()).semantic_dims(), 29);
 
