@@ -9,6 +9,7 @@ import numpy as np
 import rerun as rr
 
 from . import entities as E
+from .layout import default_blueprint
 from .map_points import DEFAULT_POINT_BUDGET, map_points
 from .recording import open_recording
 
@@ -56,6 +57,7 @@ class Logger:
         ground-truth path (camera-to-world poses), which do not change over the run."""
         self.intrinsics = intrinsics
         self.tree = tree
+        self.rec.send_blueprint(default_blueprint(tree.num_levels if tree is not None else 0))
         if tree is not None:
             self.rec.log(E.CLASSES, _class_descriptions((c.id, c.name) for c in tree.classes), static=True)
             nodes = _class_descriptions((n.id, n.name) for n in tree.nodes)
