@@ -118,3 +118,14 @@ def screenshot_when_drawn(url: str, executable: str, *, min_colours: int = 64, t
         return png
     finally:
         browser.close()
+
+
+if __name__ == "__main__":  # the README's screenshot: python3 headless_chromium.py URL OUT.png [W H]
+    import sys
+    url, out = sys.argv[1], sys.argv[2]
+    w, h = (int(sys.argv[3]), int(sys.argv[4])) if len(sys.argv) > 4 else (1600, 900)
+    chromium = find_chromium()
+    if not chromium:
+        sys.exit("chromium not found (apt-get install chromium)")
+    with open(out, "wb") as f:
+        f.write(screenshot_when_drawn(url, chromium, settle=8.0, width=w, height=h))
