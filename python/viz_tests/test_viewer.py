@@ -257,3 +257,20 @@ def test_semantic_id_panels_hold_class_and_node_ids(live_run, sequence):
     for level, tile in enumerate(levels):
         assert all(level_of[int(i)] == level for i in np.unique(tile)), level
 
+
+
+def test_flat_semantics_live_and_from_the_folder(sequence, tmp_path):
+    """Flat mode: the map's channels are the classes, not the tree's levels, so the levels come
+    only from the run's own id panels (no per-level map)."""
+    ds = hierslam.open_dataset("replica", *sequence, downscale=0.5, max_frames=3)
+    config = hierslam.load_config(os.path.join(os.path.dirname(TREE), "..", "..", "configs", "replica_fast.json"))
+    config.downscale = 1.0
+    out, live_rrd, folder_rrd = str(tmp_path / "run"), str(tmp_path / "live.rrd"), str(tmp_path / "folder.rrd")
+    hierslam.run_slam(ds, config, out, viewer="save:" + live_rrd, semantic_mode="flat", tree=TREE, progress=False)
+    live = Recording(live_rrd)
+    assert live.frames_of(E.LABELS) == {0, 1, 2}
+    assert not any(e.startswith("/" + E.MAP_LEVELS + "/") for e in live.entities)
+    assert view_folder(out, folder_rrd) == 0
+    folder = Recording(folder_rrd)
+    assert folder.frames_of(E.LEVEL.format(LEVELS - 1)) == {0}
+    assert folder.frames_of(E.MAP) == {2}

@@ -119,7 +119,7 @@ class Logger:
         out = self._map.render(intrinsics=self.intrinsics, world_to_camera=np.asarray(world_to_camera))
         self.rec.log(E.RENDER_COLOR, rr.Image(_to_uint8(out["color"])))
         self.rec.log(E.RENDER_DEPTH, rr.DepthImage(out["depth"], meter=1.0))
-        if self.tree is not None and "semantics" in out:
+        if self._decodes(self._map):
             levels = np.asarray(self.tree.decode(out["semantics"], "path"))
             for level in range(levels.shape[-1]):
                 self.rec.log(E.LEVEL.format(level), rr.SegmentationImage(levels[..., level].astype(np.uint16)))
@@ -129,7 +129,7 @@ class Logger:
         """The map at the current frame: its points (at most point_budget) with the Gaussians'
         colours and radii and, with a tree, one entity per level coloured by node. The map is
         kept to render the following frames (keep_for_renders)."""
-        pts = map_points(gaussian_map, self.point_budget, self.tree)
+        pts = map_points(gaussian_map, self.point_budget, self.tree if self._decodes(gaussian_map) else None)
         self.rec.log(E.MAP, rr.Points3D(pts["positions"], colors=pts["colors"], radii=pts["radii"]))
         if "levels" in pts:
             for level in range(pts["levels"].shape[1]):
@@ -137,6 +137,11 @@ class Logger:
                     pts["positions"], radii=pts["radii"], class_ids=pts["levels"][:, level].astype(np.uint16)))
         if keep_for_renders:
             self._map = gaussian_map
+
+    def _decodes(self, gaussian_map) -> bool:
+        # The levels are decoded from embeddings of the tree's own channels (hier mode); a flat
+        # map's channels are the classes, whose levels only the run's evaluation gives.
+        return self.tree is not None and gaussian_map.semantic_dims == self.tree.dims
 
     # ------------------------------------------------------------------ with hierslam objects
     def log_step(self, slam, frame, report) -> None:

@@ -224,6 +224,9 @@ def log_render_panels(renders_dir: str, logger: Logger, say: Callable[[str], Non
         for entity, tile in zip((E.INPUT_COLOR, E.RENDER_COLOR, E.INPUT_DEPTH, E.RENDER_DEPTH), tiles):
             logger.rec.log(entity, rr.Image(tile))
     tree = logger.tree
+    if tree is not None and not any(SEMANTIC_IDS_PANEL.match(n) for n in names):
+        say(f"{renders_dir} has no frame*_semantic_ids.png (a run from before they were written): "
+            "no semantic images")
     for name in names:
         m = SEMANTIC_IDS_PANEL.match(name)
         if not m:
