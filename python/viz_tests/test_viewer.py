@@ -184,6 +184,10 @@ def test_bad_viewer_arguments(sequence, tmp_path):
         viz.Logger.open("save:" + str(tmp_path / "y.rrd"), point_budget=0)
     with pytest.raises(SystemExit):
         cli.main(["--live", str(tmp_path)])
+    with pytest.raises(SystemExit):  # --live cannot follow a run whose folder it does not know
+        cli.main(["--live", "--", "hierslam_run", "--dataset", "replica"])
+    assert cli.main(["--live", "--save", str(tmp_path / "z.rrd"), "--", str(tmp_path / "no-such-command"),
+                     "--out", str(tmp_path / "out")]) == 2
 
 
 def test_live_command_line(sequence, tmp_path):

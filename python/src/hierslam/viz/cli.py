@@ -80,7 +80,10 @@ def viewer_of(args) -> str:
 def follow(command: List[str], run_dir: str, logger: Logger) -> int:
     """Runs `command`, logging its frames as frames.jsonl grows; returns its exit code."""
     started = time.time()
-    proc = subprocess.Popen(command)
+    try:
+        proc = subprocess.Popen(command)
+    except OSError as e:
+        raise RunFolderError(f"cannot run {command[0]}: {e.strerror}") from e
     camera_file = os.path.join(run_dir, "camera.json")
     logged = 0
     set_up = False
