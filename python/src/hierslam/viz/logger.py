@@ -13,10 +13,9 @@ from .layout import default_blueprint
 from .map_points import DEFAULT_POINT_BUDGET, map_points
 from .recording import open_recording
 
-# Tree nodes and classes without a colour get one from Rerun's own palette (by id).
-
-
 def _class_descriptions(pairs) -> rr.AnnotationContext:
+    """(id, name) pairs as annotations; without colours of their own, the viewer colours the ids
+    from its palette."""
     return rr.AnnotationContext([rr.ClassDescription(info=rr.AnnotationInfo(id=int(i), label=str(n)))
                                  for i, n in pairs])
 
@@ -80,6 +79,7 @@ class Logger:
         self.rec.log(E.CAMERA, rr.Transform3D(translation=camera_to_world[:3, 3], mat3x3=camera_to_world[:3, :3]))
         if self.intrinsics is not None:
             k = self.intrinsics
+            # Rerun puts pixel (0, 0)'s corner at 0, the engine (OpenCV) its centre: + 0.5.
             self.rec.log(E.CAMERA, rr.Pinhole(focal_length=[k.fx, k.fy], principal_point=[k.cx + 0.5, k.cy + 0.5],
                                               width=k.width, height=k.height, image_plane_distance=0.1))
         self._centres.append(camera_to_world[:3, 3].astype(np.float32))
