@@ -278,3 +278,21 @@ def test_flat_semantics_live_and_from_the_folder(sequence, tmp_path):
     folder = Recording(folder_rrd)
     assert folder.frames_of(E.LEVEL.format(LEVELS - 1)) == {0}
     assert folder.frames_of(E.MAP) == {2}
+
+
+def test_tracking_failures_are_events(live_run, tmp_path):
+    """A frame whose record says tracking failed is a warning in `events` at that frame."""
+    out, _, _ = live_run
+    folder = str(tmp_path / "failed")
+    shutil.copytree(out, folder)
+    records = frame_records(folder)
+    records[3].update(tracking_failed=True, tracking_failure="too few pixels in view")
+    with open(os.path.join(folder, "frames.jsonl"), "w") as f:
+        f.writelines(json.dumps(r) + "\n" for r in records)
+    rrd = str(tmp_path / "failed.rrd")
+    assert view_folder(folder, rrd) == 0
+    rows = Recording(rrd).rows[("/" + E.EVENTS, "TextLog:text")]
+    failures = [(frame, text) for frame, text in rows if "tracking failed" in str(text)]
+    assert failures == [(3, ["frame 3: tracking failed: too few pixels in view"])], failures
+    levels = dict(Recording(rrd).rows[("/" + E.EVENTS, "TextLog:level")])
+    assert levels[3] == ["WARN"]
