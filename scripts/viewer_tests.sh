@@ -14,9 +14,10 @@ set -euo pipefail
 PYTHON="$1" MODULE_DIR="$2" VENV="$3"
 shift 3
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-RERUN_REQUIREMENT="rerun-sdk[numpy1]==0.47.0"
+RERUN_VERSION="0.47.0"
+RERUN_REQUIREMENT="rerun-sdk[numpy1]==$RERUN_VERSION"
 
-if ! "$VENV/bin/python" -c "import rerun" >/dev/null 2>&1; then
+if ! "$VENV/bin/python" -c "import rerun, sys; sys.exit(rerun.__version__ != '$RERUN_VERSION')" >/dev/null 2>&1; then
   rm -rf "$VENV"
   "$PYTHON" -m venv --system-site-packages "$VENV"
   start=$(date +%s)
