@@ -15,6 +15,10 @@ readers, the synthetic scene and whole SLAM runs (docs/formats.md "Python arrays
 Every failure of the library raises hierslam.Error (a RuntimeError) with the C++ message;
 wrong array shapes raise ValueError and wrong dtypes TypeError, naming the argument.
 
+The viewer, hierslam.viz (command ``hierslam-view``), shows a run in Rerun, live
+(``run_slam(..., viewer="spawn")``) or from its folder; it is an optional extra
+(``pip install "./python[viewer]"``) that nothing else here needs.
+
 The class-hierarchy builder is the separate package ``hierslam_tree`` of the same
 distribution (command ``hierslam-tree``); it does not need this extension.
 """
