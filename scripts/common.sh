@@ -17,13 +17,18 @@ HIERSLAM_PACKAGES=(
 # --no-install-recommends) and LLVM's OpenMP (clang's -fopenmp links libomp, not GCC's libgomp).
 HIERSLAM_SANITIZER_PACKAGES=(clang libclang-rt-14-dev libomp-dev)
 
-install_missing_packages() {
-  local missing=()
-  for pkg in "${HIERSLAM_PACKAGES[@]}"; do
+# Prints those of the packages given that are not installed.
+missing_packages() {
+  for pkg in "$@"; do
     if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
-      missing+=("$pkg")
+      echo "$pkg"
     fi
   done
+}
+
+install_missing_packages() {
+  local missing=()
+  mapfile -t missing < <(missing_packages "${HIERSLAM_PACKAGES[@]}")
   if [ ${#missing[@]} -eq 0 ]; then
     echo "[hierslam] all ${#HIERSLAM_PACKAGES[@]} Debian packages present"
     return
@@ -42,11 +47,7 @@ HIERSLAM_OPTIONAL_TEST_PACKAGES=(chromium)
 
 install_optional_test_packages() {
   local missing=()
-  for pkg in "${HIERSLAM_OPTIONAL_TEST_PACKAGES[@]}"; do
-    if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
-      missing+=("$pkg")
-    fi
-  done
+  mapfile -t missing < <(missing_packages "${HIERSLAM_OPTIONAL_TEST_PACKAGES[@]}")
   [ ${#missing[@]} -eq 0 ] && return
   echo "[hierslam] installing for the tests (optional): ${missing[*]}"
   local sudo=""

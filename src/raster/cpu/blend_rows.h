@@ -22,6 +22,8 @@
 #include <immintrin.h>
 #endif
 
+#include <hierslam/error.h>
+
 #include "raster/cpu/pipeline.h"
 
 namespace hierslam::cpu::HS_SIMD_NAMESPACE {
@@ -371,16 +373,24 @@ using HitList = std::vector<T, Aligned64<T>>;
 /// is a random place of a large array (a cache and TLB miss), so the fetch must start early.
 constexpr size_t kAhead = 32;
 
+/// The embedding (D values) of hit e's Gaussian into SB padded blocks, and the fetch of the one
+/// kAhead hits on.
+template <int kSB, class Hit>
+__attribute__((always_inline)) inline void load_hit_embedding(const GaussianView<float>& g, const HitList<Hit>& hits,
+                                                              size_t e, int D, int SB, vf* h_blocks) {
+  const size_t stride = size_t(g.semantic_dims);
+  if (e + kAhead < hits.size()) prefetch_lines(g.semantics + stride * hits[e + kAhead].gi, D);
+  const size_t at = stride * hits[e].gi;
+  load_padded<kSB>(g.semantics + at, stride * g.count - at, D, SB, h_blocks);
+}
+
 /// H += h w for the tile's hits, in order, into `sem` ([tile pixel][SB blocks]).
 template <int kSB>
 inline void blend_forward_hits(const GaussianView<float>& g, const HitList<ForwardHit>& hits, int D, int SB,
                                vf* sem, vf* h_blocks) {
-  const size_t values = size_t(g.semantic_dims) * g.count;
   for (size_t e = 0; e < hits.size(); ++e) {
-    if (e + kAhead < hits.size()) prefetch_lines(g.semantics + size_t(g.semantic_dims) * hits[e + kAhead].gi, D);
+    load_hit_embedding<kSB>(g, hits, e, D, SB, h_blocks);
     const ForwardHit& hit = hits[e];
-    const size_t at = size_t(g.semantic_dims) * hit.gi;
-    load_padded<kSB>(g.semantics + at, values - at, D, SB, h_blocks);
     for (uint32_t bits = hit.bits; bits; bits &= bits - 1) {
       const int lane = __builtin_ctz(bits);
       const float wi = hit.w[lane];
@@ -404,17 +414,17 @@ struct BackwardHit {
 /// P_sem the suffix sums sum_{j > i} w_j q_j of the semantic q_i = dL/dH . h_i per pixel:
 ///   dL/da_i (semantic part) = T_i q_i - P_sem / (1 - a_i),   dL/dh_i += w_i dL/dH,
 /// then through a = o G, G = exp(-power) to the opacity, 2D mean and conic, as in the row loop.
-/// Adds into the hits' records (the row loop wrote their other parts and zero semantics).
+/// Adds into the hits' records (the row loop wrote their first kRecordSemantics values) and
+/// writes their semantic values, flagging their slots in `has_semantics` (a key's hits are
+/// consecutive: its first hit writes, the others add).
 template <int kSB>
 inline void blend_backward_hits(const GaussianView<float>& g, const Projected<float>& proj,
                                 const HitList<BackwardHit>& hits, int DS, int SB, const vf* dl_sem,
-                                float* P_sem, int RW, std::vector<float>& records, vf* h_blocks, vf* acc_h) {
-  const size_t values = size_t(g.semantic_dims) * g.count;
+                                float* P_sem, int RW, std::vector<float>& records, vf* h_blocks, vf* acc_h,
+                                uint8_t* has_semantics) {
   for (size_t e = 0; e < hits.size(); ++e) {
-    if (e + kAhead < hits.size()) prefetch_lines(g.semantics + size_t(g.semantic_dims) * hits[e + kAhead].gi, DS);
+    load_hit_embedding<kSB>(g, hits, e, DS, SB, h_blocks);
     const BackwardHit& hit = hits[e];
-    const size_t at = size_t(g.semantic_dims) * hit.gi;
-    load_padded<kSB>(g.semantics + at, values - at, DS, SB, h_blocks);
     for (int b = 0; b < SB; ++b) acc_h[b] = splat(0.f);
     const float A = proj.conic[3 * hit.gi], B = proj.conic[3 * hit.gi + 1], C = proj.conic[3 * hit.gi + 2];
     const float dy = hit.dy;
@@ -447,7 +457,14 @@ inline void blend_backward_hits(const GaussianView<float>& g, const Projected<fl
     rec[kRecordConic + 1] += d_B;
     rec[kRecordConic + 2] += d_C;
     const float* acc = reinterpret_cast<const float*>(acc_h);
-    for (int d = 0; d < DS; ++d) rec[kRecordSemantics + d] += acc[d];
+    float* rs = rec + kRecordSemantics;
+    if (!has_semantics[hit.slot]) {
+      has_semantics[hit.slot] = 1;
+      std::memcpy(rs, acc, sizeof(float) * size_t(DS));
+      std::fill(rs + DS, rec + RW, 0.f);  // channels without a gradient
+    } else {
+      for (int d = 0; d < DS; ++d) rs[d] += acc[d];
+    }
   }
 }
 
@@ -665,12 +682,19 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
                                 const TileBins& bins, const CameraParams<float>& cam, int DS,
                                 const raster::SemanticPixelSet& semantic_pixels, const Image<float>& final_T,
                                 const Image<int32_t>& last_index, const GradImages<float>& grad, bool has_color, bool has_depth,
-                                bool has_sil, std::vector<float>& records, int threads) {
+                                bool has_sil, std::vector<float>& records, int threads,
+                                SampledSemanticRecords* sampled_records) {
   const int W = cam.width, H = cam.height, tiles_x = cam.tiles_x();
   const int tiles = tiles_x * cam.tiles_y();
   const int RW = record_width(g.semantic_dims);
+  // Values of a record the blend writes: sampled, the semantic ones only where flagged.
+  const int written = kSampled ? kRecordSemantics : RW;
   const size_t sem_values = size_t(g.semantic_dims) * g.count;
   records.resize(bins.keys.size() * size_t(RW));
+  if constexpr (kSampled) {
+    sampled_records->used = true;
+    sampled_records->has_semantics.assign(bins.keys.size(), 0);
+  }
 
 #pragma omp parallel num_threads(threads)
   {
@@ -744,7 +768,7 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
       const uint64_t live_end = begin + std::min<uint64_t>(end - begin, uint64_t(tile_last));
       for (uint64_t k = live_end; k < end; ++k) {
         float* rec = &records[size_t(bins.slots[k]) * RW];
-        std::fill(rec, rec + RW, 0.f);
+        std::fill(rec, rec + written, 0.f);
       }
 
       for (uint64_t k = live_end; k-- > begin;) {
@@ -775,7 +799,7 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
           any_rows |= range[s].y0 <= range[s].y1;
         }
         if (!any_rows) {
-          std::fill(rec, rec + RW, 0.f);
+          std::fill(rec, rec + written, 0.f);
           continue;
         }
         const KeyGaussian kg = key_gaussian(g, proj, gi);
@@ -863,7 +887,7 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
 
         // Each slot is written exactly once.
         if (!touched) {
-          std::fill(rec, rec + RW, 0.f);
+          std::fill(rec, rec + written, 0.f);
           continue;
         }
         rec[kRecordMean2d + 0] = sum_register(acc_mx);
@@ -881,13 +905,13 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
           for (int b = 0; b + 1 < SB; ++b) std::memcpy(rs + 16 * b, &acc_sem[b], sizeof(vf));
           for (int d = 16 * (SB - 1); d < DS; ++d) rs[d] = acc_sem[SB - 1][d - 16 * (SB - 1)];
         }
-        // Sampled: zero here, the semantic part comes from blend_backward_hits.
-        std::fill(rs + (kSampled ? 0 : DS), rec + RW, 0.f);  // channels without a gradient
+        // Sampled: the semantic values of the hit slots alone, by blend_backward_hits.
+        if constexpr (!kSampled) std::fill(rs + DS, rec + RW, 0.f);  // channels without a gradient
       }
       if constexpr (kSampled) {
         std::fill(P_sem.begin(), P_sem.end(), 0.f);
         blend_backward_hits<kSB>(g, proj, hits, DS, SB, dl_sem.data(), P_sem.data(), RW, records, h_blocks,
-                                 acc_sem);
+                                 acc_sem, sampled_records->has_semantics.data());
       }
     }
   }
@@ -898,7 +922,7 @@ inline void blend_backward_rows(const GaussianView<float>& g, const Projected<fl
                                 bool semantics_rendered, const raster::SemanticPixelSet& semantic_pixels,
                                 const Image<float>& final_T, const Image<int32_t>& last_index,
                                 const GradImages<float>& grad, std::vector<float>& records,
-                                int threads) {
+                                int threads, SampledSemanticRecords* sampled) {
   const int D = semantics_rendered ? g.semantic_dims : 0;
   const auto present = [](const Image<float>* im) { return im && !im->empty(); };
   const bool has_color = present(grad.color), has_depth = present(grad.depth),
@@ -906,8 +930,10 @@ inline void blend_backward_rows(const GaussianView<float>& g, const Projected<fl
   const int DS = has_sem ? D : 0;  // semantic channels with a gradient
 #define HS_BACKWARD(...)                                                                          \
   return blend_backward_impl<__VA_ARGS__>(g, proj, bins, cam, DS, semantic_pixels, final_T, last_index, \
-                                          grad, has_color, has_depth, has_sil, records, threads)
+                                          grad, has_color, has_depth, has_sil, records, threads, sampled)
+  if (sampled) sampled->used = false;
   if (DS && !semantic_pixels.every_pixel()) {
+    if (!sampled) throw Error("cpu blend_backward: a sampled semantic pixel set needs SampledSemanticRecords");
     switch (semantic_blocks(DS)) {
       case 1: HS_BACKWARD(1, true);
       case 2: HS_BACKWARD(2, true);
@@ -938,9 +964,9 @@ void backward(const GaussianView<float>& g, const Projected<float>& proj, const 
               const CameraParams<float>& cam, bool semantics_rendered,
               const raster::SemanticPixelSet& semantic_pixels, const Image<float>& final_T,
               const Image<int32_t>& last_index, const GradImages<float>& grad,
-              std::vector<float>& records, int threads) {
+              std::vector<float>& records, int threads, SampledSemanticRecords* sampled) {
   blend_backward_rows(g, proj, bins, cam, semantics_rendered, semantic_pixels, final_T, last_index,
-                      grad, records, threads);
+                      grad, records, threads, sampled);
 }
 
 }  // namespace hierslam::cpu::HS_SIMD_NAMESPACE
