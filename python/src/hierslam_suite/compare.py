@@ -1,8 +1,8 @@
 """`hierslam-suite compare A B`: the differences B - A of two suites' results, with their sign.
 
 Runs are matched on their parameters. A parameter that has one value in each suite (say config
-"gn" in A and "adam" in B: what the two suites compare) is left out of the match; the others
-(sequence, semantic mode, ...) must agree. Cells are B - A with an explicit sign; each
+"gn" in A and "adam" in B: what the two suites compare) is left out of the match, except the
+dataset and the sequence; the others (sequence, semantic mode, ...) must agree. Cells are B - A with an explicit sign; each
 heading says which direction is better.
 """
 from __future__ import annotations
@@ -47,7 +47,9 @@ def compare(path_a: str, path_b: str) -> List[str]:
     csv_a, rows_a = read_results(path_a)
     csv_b, rows_b = read_results(path_b)
     values = {p: ({r[p] for r in rows_a}, {r[p] for r in rows_b}) for p in PARAMETERS}
-    fixed = [p for p in PARAMETERS if len(values[p][0]) == 1 and len(values[p][1]) == 1]
+    # Sequences (and datasets) are always matched: they are the rows.
+    fixed = [p for p in PARAMETERS if p not in ("dataset", "sequence")
+             and len(values[p][0]) == 1 and len(values[p][1]) == 1]
     match = [p for p in PARAMETERS if p not in fixed]
     lines = [f"A: {csv_a}", f"B: {csv_b}"]
     differing = [p for p in fixed if values[p][0] != values[p][1]]

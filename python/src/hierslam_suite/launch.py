@@ -119,6 +119,8 @@ def execute(spec: RunSpec) -> Dict[str, Any]:
             return _finish(spec, status, attempt, started, None, f"cannot start {command[0]}: {e.strerror}")
         with _children_lock:
             _children[proc.pid] = proc
+        attempt["pid"] = proc.pid
+        rf.write_json_atomic(rf.status_path(spec.run_dir), status)
         try:
             code = _wait(proc)
         finally:
