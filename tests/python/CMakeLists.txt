@@ -48,3 +48,23 @@ if(TARGET hierslam_python)
     SKIP_RETURN_CODE 77
     TIMEOUT 900)
 endif()
+
+# hierslam-suite (python/suite_tests): suites of tiny generated runs through the local pool, with
+# this build's hierslam_run and hierslam_synth; pure Python from python/src, no extension.
+# The Ray engine's test (and the plots) run in python.suite_ray, through scripts/suite_tests.sh,
+# which makes <build>/suite-venv with ray and matplotlib once (pip; skipped when offline).
+if(Python3_Interpreter_FOUND AND TARGET hierslam_run AND TARGET hierslam_synth_cli)
+  add_test(NAME python.suite
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${HIERSLAM_PY_DIR}/suite_tests
+           WORKING_DIRECTORY ${HIERSLAM_PY_DIR})
+  set_tests_properties(python.suite PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${HIERSLAM_PY_DIR}/src;PYTHONDONTWRITEBYTECODE=1;HIERSLAM_RUN=${CMAKE_BINARY_DIR}/bin/hierslam_run"
+    TIMEOUT 600)
+  add_test(NAME python.suite_ray
+           COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/suite_tests.sh ${Python3_EXECUTABLE} ${CMAKE_BINARY_DIR}/suite-venv
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(python.suite_ray PROPERTIES
+    ENVIRONMENT "HIERSLAM_RUN=${CMAKE_BINARY_DIR}/bin/hierslam_run"
+    SKIP_RETURN_CODE 77
+    TIMEOUT 900)
+endif()

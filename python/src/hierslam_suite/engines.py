@@ -8,6 +8,7 @@ in its folder and the other runs go on.
 from __future__ import annotations
 
 import os
+import re
 import signal
 from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 from typing import Any, Callable, Dict, List, Optional
@@ -125,6 +126,14 @@ def _record_failure(spec: RunSpec, error: str) -> Dict[str, Any]:
     return status
 
 
+def ray_runtime_env() -> Dict[str, Any]:
+    """The job's runtime environment: this package travels with the job (pure Python, a few
+    files), so the workers need Ray and hierslam_run but not this distribution installed. A
+    caller that starts Ray itself (ray.init before run_suite) passes it, or installs the
+    distribution on every node."""
+    return {"py_modules": [os.path.dirname(os.path.abspath(__file__))]}
+
+
 class RayEngine:
     """Each run a Ray task on an existing cluster (ray.init(address)); the suite folder, the data
     and hierslam_run must be at the same paths on every node (shared storage)."""
@@ -152,7 +161,7 @@ class RayEngine:
 
         if not ray.is_initialized():
             try:
-                ray.init(address=self.address, log_to_driver=False)
+                ray.init(address=self.address, log_to_driver=False, runtime_env=ray_runtime_env())
             except Exception as e:  # ConnectionError and Ray's own: one line, not a traceback
                 where = self.address or "Ray's default (RAY_ADDRESS, a local cluster, or a new one)"
                 raise SuiteError(f"cannot connect to the Ray cluster at {where}: {e}") from None
@@ -195,6 +204,7 @@ class RayEngine:
                 status.update(state="interrupted", error="cancelled")
             return status
         except ray.exceptions.RayError as e:  # retries exhausted: a lost worker or node, an OOM kill
-            first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-            return _record_failure(spec, f"the Ray task failed ({type(e).__name__}): {first}")
+            text = re.sub(r"\x1b\[[0-9;]*m", "", str(e)).strip().splitlines()
+            last = next((ln.strip() for ln in reversed(text) if ln.strip()), type(e).__name__)
+            return _record_failure(spec, f"the Ray task failed ({type(e).__name__}): {last}")
 

@@ -1,5 +1,5 @@
-"""A plot per table metric across the sequences: one series per config and semantic mode
-(the mean over seeds), plots/<metric>.png. matplotlib is the optional extra `plot`; without
+"""A plot per table metric across the sequences: grouped bars, one per config and semantic
+mode (the mean over seeds), plots/<metric>.png. matplotlib is the optional extra `plot`; without
 it the plots are skipped, and the suite says so."""
 from __future__ import annotations
 
@@ -41,16 +41,16 @@ def write_plots(folder: str, records: List[Dict[str, Any]]) -> str:
             continue
         fig, ax = plt.subplots(figsize=(max(5.0, 0.9 * len(sequences) + 3), 4))
         xs = list(range(len(sequences)))
-        for title, ys in series:
-            pts = [(x, y) for x, y in zip(xs, ys) if y is not None]
-            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=title)
+        width = 0.8 / len(series)  # grouped bars: sequences are categories, not a line
+        for i, (title, ys) in enumerate(series):
+            pts = [(x + (i - (len(series) - 1) / 2) * width, y) for x, y in zip(xs, ys) if y is not None]
+            ax.bar([p[0] for p in pts], [p[1] for p in pts], width=width, label=title)
         ax.set_xticks(xs)
         ax.set_xticklabels(sequences, rotation=30, ha="right")
         ax.set_ylabel(heading + (" (lower is better)" if lower_better else " (higher is better)"))
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(path + ".tmp.png", dpi=110)
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=1, frameon=False)
+        fig.savefig(path + ".tmp.png", dpi=110, bbox_inches="tight")
         plt.close(fig)
         os.replace(path + ".tmp.png", path)
         written += 1
