@@ -321,3 +321,41 @@ def test_compare_prints_signed_differences(workspace, hierslam_run, tmp_path):
     assert row[3] == f"{diff:+.2f}"  # ATE RMSE, ATE mean, PSNR
     p = run_cli([sys.executable, "-m", "hierslam_suite", "compare", str(tmp_path / "a"), str(tmp_path / "zz")], check_rc=2)
     assert f"{tmp_path / 'zz'}: cannot read" in p.stderr and "Traceback" not in p.stderr
+
+
+def test_ray_engine_without_ray_says_how_to_install(workspace, tmp_path):
+    try:
+        import ray  # noqa: F401
+        pytest.skip("Ray is installed here")
+    except ImportError:
+        pass
+    path = write_suite(workspace, suite_doc(), "ok.json")
+    p = run_cli([*suite_command(path, tmp_path / "o", "/bin/true"), "--engine", "ray"], check_rc=2)
+    assert 'needs Ray: pip install "./python[ray]"' in p.stderr and "Traceback" not in p.stderr
+
+
+def test_changed_run_is_not_mixed_in(workspace, hierslam_run, tmp_path):
+    """The same run name made with other settings (the suite's "set" edited) is reported, not
+    counted as done and not overwritten."""
+    base = dict(semantic=["none"], datasets=[{"kind": "replica", "data_root": "data", "sequences": ["room0"]}])
+    path = write_suite(workspace, suite_doc(configs={"gn": "tiny.json"}, **base), "changed.json")
+    out = tmp_path / "changed"
+    run_cli(suite_command(path, out, hierslam_run), check_rc=0)
+    path = write_suite(workspace, suite_doc(configs={"gn": {"file": "tiny.json", "set": {"mapping": {"iterations": 5}}}},
+                                            **base), "changed.json")
+    p = run_cli(suite_command(path, out, hierslam_run, "--retry-failed", "--resume"), check_rc=1)
+    assert "1 changed (skipped)" in p.stdout and "made with other settings" in p.stdout
+    assert len(read_status(out, "replica-room0.gn.none.cpu")["attempts"]) == 1
+
+
+def test_results_and_dry_run(local_suite, workspace, hierslam_run, tmp_path):
+    out, _ = local_suite
+    before = open(out / "results.md").read()
+    os.unlink(out / "results.md")
+    p = run_cli([sys.executable, "-m", "hierslam_suite", "results", str(out)], check_rc=0)
+    assert open(out / "results.md").read() == before
+    p = run_cli(suite_command(str(workspace / "base.json"), tmp_path / "dry", hierslam_run, "--dry-run"), check_rc=1)
+    assert p.stdout.count("new         start") == 8
+    assert not os.listdir(tmp_path / "dry" / "runs")
+    p = run_cli([sys.executable, "-m", "hierslam_suite", "results", str(tmp_path / "nowhere")], check_rc=2)
+    assert "runs.json: cannot read" in p.stderr

@@ -48,13 +48,14 @@ def test_pip_install_into_fresh_venv(tmp_path):
         except hierslam.Error as e:
             assert "missing.ply" in str(e)
         import importlib.resources as res
-        for package in ("hierslam", "hierslam_tree"):  # PEP 561 markers for type checkers
+        for package in ("hierslam", "hierslam_tree", "hierslam_suite"):  # PEP 561 markers for type checkers
             assert (res.files(package) / "py.typed").is_file(), package
         assert (res.files("hierslam") / "viz" / "cli.py").is_file()  # the viewer, without its extra
         print("ok")
     """)
     assert "ok" in run([py, "-c", check], cwd=str(tmp_path))
     assert "hierslam-tree" in run([str(venv / "bin" / "hierslam-tree"), "--help"], cwd=str(tmp_path))
+    assert "hierslam-suite" in run([str(venv / "bin" / "hierslam-suite"), "--help"], cwd=str(tmp_path))
     # hierslam-view without the viewer extra: a message naming it, not a traceback.
     view = subprocess.run([str(venv / "bin" / "hierslam-view"), "--help"], stdout=subprocess.PIPE,
                           stderr=subprocess.STDOUT, text=True, cwd=str(tmp_path))
