@@ -10,7 +10,7 @@ import time
 
 import pytest
 
-from conftest import (SRC, read_status, run_cli, suite_command, suite_doc, table_without_timings,
+from conftest import (SRC, read_status, run_cli, suite_command, suite_doc,
                       write_suite)
 
 from hierslam_suite.engines import split_threads

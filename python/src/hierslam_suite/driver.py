@@ -22,9 +22,9 @@ from typing import Dict, List, Optional, TextIO
 from . import run_folder as rf
 from .engines import Interrupted
 from .launch import RunSpec
-from .progress import Progress, fmt_duration, summary
+from .progress import Progress, summary
 from .results import write_results
-from .runs import Run, expand_runs, resume_command, run_command
+from .runs import expand_runs, resume_command, run_command
 from .schema import Suite, SuiteError, merged_config
 
 
@@ -170,4 +170,4 @@ class _SuiteLock:
         return False
 
 
-__all__ = ["run_suite", "plan", "default_out", "SuiteOutcome", "fmt_duration", "Run"]
+__all__ = ["run_suite", "plan", "default_out", "SuiteOutcome"]

@@ -14,7 +14,7 @@ from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 from typing import Any, Callable, Dict, List, Optional
 
 from . import run_folder as rf
-from .launch import RunSpec, execute, signal_children
+from .launch import RunSpec, execute, signal_children, stop_starting
 from .schema import Resources, SuiteError
 
 OnDone = Callable[[RunSpec, Dict[str, Any]], None]
@@ -81,6 +81,7 @@ class LocalEngine:
     def run(self, specs: List[RunSpec], on_done: OnDone) -> None:
         for s in specs:
             s.threads = self.threads
+        stop_starting(False)
         pool = ThreadPoolExecutor(max_workers=self.jobs, thread_name_prefix="hierslam-suite")
         futures = {pool.submit(execute, s): s for s in specs}
         pending = set(futures)
@@ -93,6 +94,7 @@ class LocalEngine:
         except KeyboardInterrupt:
             # Runs not started stay new; those in flight get one SIGINT each, checkpoint and
             # exit 130 (recorded as interrupted). A second Ctrl-C makes them exit at once.
+            stop_starting()
             for f in pending:
                 f.cancel()
             signal_children(signal.SIGINT)

@@ -45,6 +45,17 @@ _children_lock = threading.Lock()
 _children: Dict[int, subprocess.Popen] = {}
 
 
+_stopping = threading.Event()  # set by the local engine on a stop: no new run starts
+
+
+def stop_starting(stop: bool = True) -> None:
+    """Stop (or, with False, allow again) the starting of runs in this process."""
+    if stop:
+        _stopping.set()
+    else:
+        _stopping.clear()
+
+
 def signal_children(sig: int) -> int:
     """Send `sig` to every hierslam_run this process runs; returns how many."""
     with _children_lock:
@@ -75,8 +86,10 @@ except (OSError, AttributeError):  # pragma: no cover - not Linux
 
 def execute(spec: RunSpec) -> Dict[str, Any]:
     """Run `spec` to its end and return its final status (also written to status.json)."""
-    os.makedirs(spec.run_dir, exist_ok=True)
     previous, _ = rf.read_status(spec.run_dir)
+    if _stopping.is_set():  # the suite is stopping: leave the run as it was
+        return previous or {"name": spec.name, "state": "new", "error": None}
+    os.makedirs(spec.run_dir, exist_ok=True)
     attempts = list(previous.get("attempts", [])) if previous else []
     action = spec.action
     # A task that Ray runs again after its worker was lost finds its own attempt "running":
@@ -112,9 +125,13 @@ def execute(spec: RunSpec) -> Dict[str, Any]:
         log.flush()
         log_start = log.tell()
         try:
+            if _stopping.is_set():
+                raise KeyboardInterrupt  # handled below: recorded as interrupted, nothing started
             proc = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                     env=env, cwd=spec.run_dir, start_new_session=True,
                                     preexec_fn=_die_with_parent if _prctl is not None else None)
+        except KeyboardInterrupt:
+            return _finish(spec, status, attempt, started, 130, None)
         except OSError as e:
             return _finish(spec, status, attempt, started, None, f"cannot start {command[0]}: {e.strerror}")
         with _children_lock:
