@@ -62,3 +62,52 @@ def test_ray_reports_a_broken_run(workspace, hierslam_run, ray_instance, tmp_pat
     assert outcome.exit_code == 1
     assert outcome.states == {"replica-room0.gn.none.cpu": "done", "replica-room0.broken.none.cpu": "failed"}
     assert "no_such_key" in log.getvalue()
+
+
+def test_ray_stop_checkpoints_the_tasks_and_resume_continues(workspace, hierslam_run, ray_instance, tmp_path):
+    """SIGTERM to the suite while Ray tasks run: they stop their hierslam_run (one SIGINT: a
+    checkpoint, exit 130), queued ones never start; --resume continues through Ray."""
+    import os
+    import signal
+    import threading
+    import time
+
+    doc = suite_doc(configs={"gn": "tiny.json"}, semantic=["hier"])  # 2 runs of a few seconds
+    doc["configs"] = {"gn": {"file": "tiny.json", "set": {"mapping": {"iterations": 30}}}}
+    suite = load_suite(write_suite(workspace, doc, "ray-stop.json"))
+    out = tmp_path / "stop"
+
+    def stop_when_running():
+        end = time.monotonic() + 120
+        while time.monotonic() < end:
+            for name in os.listdir(out / "runs") if (out / "runs").exists() else []:
+                try:
+                    with open(out / "runs" / name / "status.json") as f:
+                        status = json.load(f)
+                except (OSError, ValueError):
+                    continue
+                if status["state"] == "running" and "pid" in status["attempts"][-1]:
+                    os.kill(os.getpid(), signal.SIGTERM)
+                    return
+            time.sleep(0.02)
+
+    watcher = threading.Thread(target=stop_when_running, daemon=True)
+    watcher.start()
+    log = io.StringIO()
+    outcome = run_suite(suite, RayEngine(suite.resources, cpus=1), hierslam_run, out=str(out), stream=log)
+    watcher.join()
+    if all(s == "done" for s in outcome.states.values()):
+        pytest.skip("the runs finished before the stop reached them (a loaded machine)")
+    assert outcome.exit_code == 130, log.getvalue()
+    assert "interrupted" in outcome.states.values(), outcome.states
+    assert "stopped: runs in flight were checkpointed" in log.getvalue()
+    log = io.StringIO()
+    outcome = run_suite(suite, RayEngine(suite.resources, cpus=1), hierslam_run, out=str(out), resume=True, stream=log)
+    assert outcome.exit_code == 0, log.getvalue()
+    continued = 0
+    for name in outcome.states:
+        with open(out / "runs" / name / "status.json") as f:
+            actions = [a["action"] for a in json.load(f)["attempts"]]
+        assert actions[0] == "start" and actions[1:] in ([], ["resume"], ["restart"]), actions
+        continued += len(actions) == 2
+    assert continued >= 1  # the interrupted run(s), continued; a run never started just started

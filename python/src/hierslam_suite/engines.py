@@ -174,6 +174,7 @@ class RayEngine:
         task = ray.remote(execute)
         refs = {}
         for s in specs:
+            rf.clear_stop(s.run_dir)
             s.threads = self.cpus
             refs[task.options(name=f"hierslam-suite:{s.name}", **options).remote(s)] = s
         pending = list(refs)
@@ -184,8 +185,11 @@ class RayEngine:
                     for ref in done:
                         on_done(refs[ref], self._get(ray, ref, refs[ref]))
         except KeyboardInterrupt:
-            # Ray's cancellation raises KeyboardInterrupt in a running task, which passes one
-            # SIGINT to its hierslam_run (launch._wait); queued tasks never start.
+            # A running task sees its run folder's stop file (on the shared storage) and passes
+            # one SIGINT to its hierslam_run (launch._wait), which checkpoints; queued tasks are
+            # cancelled, and one that starts anyway sees the file and does nothing.
+            for ref in pending:
+                rf.request_stop(refs[ref].run_dir)
             for ref in pending:
                 ray.cancel(ref)
             for ref in pending:

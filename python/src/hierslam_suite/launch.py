@@ -68,14 +68,18 @@ def signal_children(sig: int) -> int:
     return len(procs)
 
 
-def _die_with_parent() -> None:
+def _child_setup() -> None:
     """In the child before exec: SIGTERM when the thread that started it dies (Linux
     PR_SET_PDEATHSIG), so that a suite killed with SIGKILL still leaves its runs checkpointed
     and stopped, not running on unseen."""
     try:
-        _prctl(1, signal.SIGTERM, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+        if _prctl is not None:
+            _prctl(1, signal.SIGTERM, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
     except Exception:  # not Linux: nothing to do
         pass
+    # A Ray worker runs tasks with signals blocked, and exec keeps the mask: unblocked, or the
+    # SIGINT that stops hierslam_run would never arrive.
+    signal.pthread_sigmask(signal.SIG_SETMASK, [])
 
 
 try:  # resolved before any fork: nothing is loaded in the child
@@ -87,7 +91,7 @@ except (OSError, AttributeError):  # pragma: no cover - not Linux
 def execute(spec: RunSpec) -> Dict[str, Any]:
     """Run `spec` to its end and return its final status (also written to status.json)."""
     previous, _ = rf.read_status(spec.run_dir)
-    if _stopping.is_set():  # the suite is stopping: leave the run as it was
+    if _stopping.is_set() or rf.stop_requested(spec.run_dir):  # the suite is stopping: leave the run as it was
         return previous or {"name": spec.name, "state": "new", "error": None}
     os.makedirs(spec.run_dir, exist_ok=True)
     attempts = list(previous.get("attempts", [])) if previous else []
@@ -129,7 +133,7 @@ def execute(spec: RunSpec) -> Dict[str, Any]:
                 raise KeyboardInterrupt  # handled below: recorded as interrupted, nothing started
             proc = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                     env=env, cwd=spec.run_dir, start_new_session=True,
-                                    preexec_fn=_die_with_parent if _prctl is not None else None)
+                                    preexec_fn=_child_setup)
         except KeyboardInterrupt:
             return _finish(spec, status, attempt, started, 130, None)
         except OSError as e:
@@ -139,19 +143,28 @@ def execute(spec: RunSpec) -> Dict[str, Any]:
         attempt["pid"] = proc.pid
         rf.write_json_atomic(rf.status_path(spec.run_dir), status)
         try:
-            code = _wait(proc)
+            code = _wait(proc, spec.run_dir)
         finally:
             with _children_lock:
                 _children.pop(proc.pid, None)
     return _finish(spec, status, attempt, started, code, None, log_path, log_start)
 
 
-def _wait(proc: subprocess.Popen) -> int:
-    """Wait for the child; a KeyboardInterrupt here (Ray's task cancellation) becomes one SIGINT
-    to the child, which checkpoints and exits 130."""
+def _wait(proc: subprocess.Popen, run_dir: str) -> int:
+    """Wait for the child. A stop (the suite's stop file in the run folder, or a
+    KeyboardInterrupt here) becomes one SIGINT to the child, which checkpoints and exits 130."""
+    stop_sent = False
     while True:
         try:
-            return proc.wait()
+            return proc.wait(timeout=0.25)
+        except subprocess.TimeoutExpired:
+            if not stop_sent and rf.stop_requested(run_dir):
+                stop_sent = True
+                try:
+                    proc.send_signal(signal.SIGINT)
+                except ProcessLookupError:
+                    pass
+            continue
         except KeyboardInterrupt:
             try:
                 proc.send_signal(signal.SIGINT)

@@ -21,6 +21,27 @@ STATUS = "status.json"
 LOG = "log.txt"
 CONFIG = "config.json"
 OUT = "out"
+# Made by a stopping suite in the folder of each run it handed to Ray: the task, wherever it
+# runs, sees it (shared storage) and stops its hierslam_run, or does not start it.
+STOP = ".stop"
+
+
+def request_stop(run_dir: str) -> None:
+    try:
+        open(os.path.join(run_dir, STOP), "w").close()
+    except OSError:
+        pass  # the folder does not exist yet: the task has not started
+
+
+def clear_stop(run_dir: str) -> None:
+    try:
+        os.unlink(os.path.join(run_dir, STOP))
+    except FileNotFoundError:
+        pass
+
+
+def stop_requested(run_dir: str) -> bool:
+    return os.path.exists(os.path.join(run_dir, STOP))
 
 
 def status_path(run_dir: str) -> str:
@@ -51,6 +72,9 @@ def write_json_atomic(path: str, value: Any) -> None:
     and a suite killed while writing leaves the previous version."""
     folder = os.path.dirname(path) or "."
     fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=folder)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.fchmod(fd, 0o666 & ~umask)  # mkstemp's 0600 would hide the file from the cluster's other users
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             json.dump(value, f, indent=2, sort_keys=False)
