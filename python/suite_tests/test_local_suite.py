@@ -114,6 +114,15 @@ def _states(out, names):
     return states
 
 
+def _gone(pid):
+    """The process has exited (no longer there, or a zombie: its parent, the killed suite, is gone)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] == "Z"
+    except OSError:
+        return True
+
+
 def _running_with_pid(out, names):
     for n in names:
         try:
@@ -145,7 +154,7 @@ def test_killed_suite_continues_where_it_stopped(workspace, hierslam_run, tmp_pa
     assert finished and len(in_flight) == 1
     # Its hierslam_run got SIGTERM when the suite died (it stops within an iteration).
     pid = read_status(out, in_flight[0])["attempts"][-1]["pid"]
-    _wait_for(lambda: not os.path.exists(f"/proc/{pid}") or open(f"/proc/{pid}/stat").read().split()[2] == "Z")
+    _wait_for(lambda: _gone(pid))
     mtimes = {n: os.path.getmtime(out / "runs" / n / "out" / "metrics.json") for n in finished}
 
     # Without --resume: the interrupted run is reported and left; the runs not started run.
@@ -359,3 +368,16 @@ def test_results_and_dry_run(local_suite, workspace, hierslam_run, tmp_path):
     assert not os.listdir(tmp_path / "dry" / "runs")
     p = run_cli([sys.executable, "-m", "hierslam_suite", "results", str(tmp_path / "nowhere")], check_rc=2)
     assert "runs.json: cannot read" in p.stderr
+
+
+def test_one_suite_process_per_folder(workspace, tmp_path):
+    import fcntl
+
+    out = tmp_path / "locked"
+    (out / "runs").mkdir(parents=True)
+    with open(out / ".lock", "w") as lock:
+        lock.write("pid 1 on elsewhere\n")
+        lock.flush()
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        p = run_cli(suite_command(write_suite(workspace, suite_doc(), "ok.json"), out, "/bin/true"), check_rc=2)
+    assert f"{out}: in use by pid 1 on elsewhere" in p.stderr
