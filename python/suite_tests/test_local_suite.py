@@ -381,3 +381,15 @@ def test_one_suite_process_per_folder(workspace, tmp_path):
         fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         p = run_cli(suite_command(write_suite(workspace, suite_doc(), "ok.json"), out, "/bin/true"), check_rc=2)
     assert f"{out}: in use by pid 1 on elsewhere" in p.stderr
+
+
+def test_explicit_run_list(workspace, binaries):
+    doc = suite_doc(seeds=[0, 1], runs=[
+        {"sequence": "room1", "config": "adam", "semantic": "hier", "seed": 1},
+        {"sequence": "room0", "config": "gn", "seed": 0},
+    ])
+    runs = expand_runs(load_suite(write_suite(workspace, doc, "explicit.json")))
+    assert [r.name for r in runs] == ["replica-room1.adam.hier-replica.cpu.seed1", "replica-room0.gn.none.cpu.seed0"]
+    doc["runs"].append({"sequence": "room0", "config": "gn", "seed": 0})
+    with pytest.raises(Exception, match=r"runs\[2\]: the same run as runs\[1\]"):
+        expand_runs(load_suite(write_suite(workspace, doc, "explicit.json")))
