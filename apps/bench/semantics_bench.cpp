@@ -108,14 +108,21 @@ int run_semantics_bench(int argc, char** argv) {
       if (t.mapping_ms.empty()) return std::nan("");
       return cli::median(mapping ? t.mapping_ms : t.tracking_ms);
     };
-    std::printf("{\"hier_over_flat_mapping\": %.3f, \"hier_over_none_mapping\": %.3f, "
-                "\"hier_over_flat_storage\": %.3f, "
-                "\"hier_over_none_tracking\": %.3f, \"flat_over_none_tracking\": %.3f}\n",
-                med("hier", true) / med("flat", true), med("hier", true) / med("none", true),
-                times["flat"].semantic_bytes && times["hier"].semantic_bytes
-                    ? double(times["hier"].semantic_bytes) / double(times["flat"].semantic_bytes)
-                    : std::nan(""),
-                med("hier", false) / med("none", false), med("flat", false) / med("none", false));
+    // A ratio with a mode not timed is JSON's null.
+    const auto ratio = [](double x) {
+      char text[32];
+      if (std::isnan(x)) return std::string("null");
+      std::snprintf(text, sizeof text, "%.3f", x);
+      return std::string(text);
+    };
+    const double storage = times["flat"].semantic_bytes && times["hier"].semantic_bytes
+                               ? double(times["hier"].semantic_bytes) / double(times["flat"].semantic_bytes)
+                               : std::nan("");
+    std::printf("{\"hier_over_flat_mapping\": %s, \"hier_over_none_mapping\": %s, \"hier_over_flat_storage\": %s, "
+                "\"hier_over_none_tracking\": %s, \"flat_over_none_tracking\": %s}\n",
+                ratio(med("hier", true) / med("flat", true)).c_str(), ratio(med("hier", true) / med("none", true)).c_str(),
+                ratio(storage).c_str(), ratio(med("hier", false) / med("none", false)).c_str(),
+                ratio(med("flat", false) / med("none", false)).c_str());
   } catch (const std::exception& e) {
     std::cerr << "hierslam_bench semantics: " << e.what() << "\n";
     return 1;
