@@ -113,6 +113,8 @@ int main(int argc, char** argv) {
   args.option("--resume", "DIR", "continue the interrupted run in DIR (with every setting it saved)");
   args.flag("--overwrite", "clear a non-empty --out folder of an earlier run first");
   args.flag("--quiet", "no progress line");
+  args.flag("--live-map", "after every mapping step, write the map so far to <out>/map_live.ply (replaced "
+            "atomically; removed at the end), for hierslam-view --live");
   args.parse(argc, argv);
 
   bool created_out = false;  // this invocation made the --out folder (removed again if nothing ran)
@@ -243,6 +245,7 @@ int main(int argc, char** argv) {
 
     cli::Progress progress("frame", dataset->size());
     const bool quiet = args.get_switch("--quiet");
+    options.live_map = args.get_switch("--live-map");
     options.on_frame = [&](const FrameReport& r, size_t done, size_t) {
       if (quiet) return;
       char status[160];

@@ -1,7 +1,8 @@
 #pragma once
 // A whole SLAM run over a dataset, with its outputs (the README's outputs table):
 // traj_est.txt / traj_gt.txt, metrics.json, map.ply, renders/, trajectory.png, config.json,
-// frames.jsonl (a line per frame as it completes) and camera.json, and checkpoints/ every config.checkpoint_every frames, from which resume continues. While it
+// frames.jsonl (a line per frame as it completes), camera.json, map_live.ply while it runs
+// with RunOptions::live_map, and checkpoints/ every config.checkpoint_every frames, from which resume continues. While it
 // runs, keyframes beyond mapping.keyframe_memory_mb are spilled to keyframes.bin (removed when
 // run_slam returns).
 #include <functional>
@@ -27,6 +28,11 @@ struct RunOptions {
   /// (default), the best path of the embedding alone, or greedy top down. The greedy figures are
   /// reported beside them either way (miou_levels_greedy_pct).
   TreeDecoder decoder = TreeDecoder::PathWithHead;
+  /// After every mapping step, the map so far as out_dir/map_live.ply (save_map_ply_atomically,
+  /// its header's comment "frame N" naming the frame mapped), for viewers that follow the run
+  /// folder (hierslam-view --live). Removed once a finished run has written map.ply; a stopped
+  /// run leaves it.
+  bool live_map = false;
   /// Called after every frame with its report, the frames done and the total.
   std::function<void(const FrameReport&, size_t done, size_t total)> on_frame;
   /// Called after every frame, before on_frame, with the system as it is then (its map,

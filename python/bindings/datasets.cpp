@@ -56,6 +56,78 @@ SynthOptions synth_options(int frames, int width, int height, uint64_t seed,
   return o;
 }
 
+
+// Tree.decode: per embedding, ClassTree::decode, or decode_path with F's logits (path_head).
+py::array_t<int32_t> decode_embeddings(const ClassTree& t, const py::handle& h, const std::string& decoder_name,
+                                       const LinearHead* head) {
+  TreeDecoder decoder;
+  try {
+    decoder = tree_decoder(decoder_name);
+  } catch (const Error& e) {
+    throw py::value_error(std::string("Tree.decode: ") + e.what());
+  }
+  if (decoder == TreeDecoder::PathWithHead && !head)
+    throw py::value_error("Tree.decode: the path_head decoder needs F: pass head= (a LinearHead; run_slam's "
+                          "on_step gets the run's)");
+  if (head && (head->dims() != t.dims() || head->classes() != t.num_classes()))
+    throw py::value_error("Tree.decode: head: F maps " + std::to_string(head->dims()) + " channels to " +
+                          std::to_string(head->classes()) + " classes, the tree '" + t.name() + "' has " +
+                          std::to_string(t.dims()) + " and " + std::to_string(t.num_classes()));
+  py::array a = as_array(h, "Tree.decode: h");
+  check_float_dtype(a, "Tree.decode: h");
+  if (a.ndim() < 1 || a.shape(a.ndim() - 1) != t.dims())
+    throw py::value_error("Tree.decode: h: expected shape (..., " + std::to_string(t.dims()) + "), got " +
+                          shape_str(a));
+  FloatArray f = FloatArray::ensure(a);
+  std::vector<py::ssize_t> shape(a.shape(), a.shape() + a.ndim() - 1);
+  shape.push_back(t.num_levels());
+  py::array_t<int32_t> out(shape);
+  const py::ssize_t n = t.dims() > 0 ? f.size() / t.dims() : 0;
+  int32_t* o = out.mutable_data();
+  const float* src = f.data();
+  {
+    py::gil_scoped_release release;
+    std::vector<int> nodes(t.num_levels());
+    std::vector<float> logits(head ? size_t(head->classes()) : 0);
+    for (py::ssize_t i = 0; i < n; ++i) {
+      const float* hi = src + i * t.dims();
+      if (decoder == TreeDecoder::PathWithHead) {
+        head->apply(hi, logits.data());
+        t.decode_path(hi, logits.data(), nodes.data());
+      } else {
+        t.decode(hi, nodes.data(), decoder);
+      }
+      std::copy(nodes.begin(), nodes.end(), o + i * t.num_levels());
+    }
+  }
+  return out;
+}
+
+// LinearHead(weights (K, D), bias (K,)): F from its parameters.
+LinearHead make_linear_head(const py::handle& weights, const py::handle& bias) {
+  py::array w = as_array(weights, "LinearHead: weights");
+  if (w.ndim() != 2) throw py::value_error("LinearHead: weights: expected shape (K, D), got " + shape_str(w));
+  const py::ssize_t K = w.shape(0), D = w.shape(1);
+  FloatArray wf = float_array(weights, "LinearHead: weights", {K, D}, "(K, D)");
+  FloatArray bf = float_array(bias, "LinearHead: bias", {K}, "(K,) = (" + std::to_string(K) + ",)");
+  LinearHead head{static_cast<int>(D), static_cast<int>(K)};
+  std::copy(wf.data(), wf.data() + K * D, head.parameters().begin());
+  std::copy(bf.data(), bf.data() + K, head.parameters().begin() + K * D);
+  return head;
+}
+
+py::array_t<float> head_weights(const LinearHead& head) {
+  py::array_t<float> out({py::ssize_t(head.classes()), py::ssize_t(head.dims())});
+  std::copy(head.weights(), head.weights() + size_t(head.classes()) * head.dims(), out.mutable_data());
+  return out;
+}
+
+py::array_t<float> head_bias(const LinearHead& head) {
+  py::array_t<float> out(py::ssize_t(head.classes()));
+  std::copy(head.bias(), head.bias() + head.classes(), out.mutable_data());
+  return out;
+}
+
 }  // namespace
 
 void init_datasets(py::module_& m) {
@@ -83,6 +155,19 @@ void init_datasets(py::module_& m) {
       .def_readonly("id", &TreeClass::id, "Class id.")
       .def_readonly("name", &TreeClass::name, "Class name.")
       .def_readonly("leaf", &TreeClass::leaf, "Leaf node id.");
+  py::class_<LinearHead>(m, "LinearHead",
+      "F, the linear head of the semantics (D -> K): logits = weights @ h + bias, class index k = "
+      "Tree.classes[k]. run_slam's on_step gets the run's after each mapping step; semantic_head.json "
+      "holds the final one.")
+      .def(py::init(&make_linear_head), py::arg("weights"), py::arg("bias"),
+           "F from weights (K, D) and bias (K,) (copied).")
+      .def_property_readonly("dims", &LinearHead::dims, "D, the embedding channels.")
+      .def_property_readonly("classes", &LinearHead::classes, "K, the classes.")
+      .def_property_readonly("weights", &head_weights, "W (K, D) float32 (a copy).")
+      .def_property_readonly("bias", &head_bias, "b (K,) float32 (a copy).")
+      .def("__repr__", [](const LinearHead& h) {
+        return "LinearHead(dims=" + std::to_string(h.dims()) + ", classes=" + std::to_string(h.classes()) + ")";
+      });
   py::class_<ClassTree>(m, "Tree",
       "A class hierarchy (docs/formats.md, \"Class-tree file\", data/trees/*.json): D = sum(levels) semantic "
       "channels, one block per level; encode gives a class's target code, decode the top-down "
@@ -128,43 +213,14 @@ void init_datasets(py::module_& m) {
            py::arg("class_ids"),
            "Target codes of class ids (an int or an array of any shape): (..., D) float32, per "
            "level 1 at the slot of the class path's node. Unknown ids raise hierslam.Error.")
-      .def("decode",
-           [](const ClassTree& t, const py::handle& h, const std::string& decoder_name) {
-             TreeDecoder decoder;
-             try {
-               decoder = tree_decoder(decoder_name);
-             } catch (const Error& e) {
-               throw py::value_error(std::string("Tree.decode: ") + e.what());
-             }
-             if (decoder == TreeDecoder::PathWithHead)
-               throw py::value_error("Tree.decode: the path_head decoder needs F (run_slam(decoder=\"path_head\") has it)");
-             py::array a = as_array(h, "Tree.decode: h");
-             check_float_dtype(a, "Tree.decode: h");
-             if (a.ndim() < 1 || a.shape(a.ndim() - 1) != t.dims())
-               throw py::value_error("Tree.decode: h: expected shape (..., " + std::to_string(t.dims()) +
-                                     "), got " + shape_str(a));
-             FloatArray f = FloatArray::ensure(a);
-             std::vector<py::ssize_t> shape(a.shape(), a.shape() + a.ndim() - 1);
-             shape.push_back(t.num_levels());
-             py::array_t<int32_t> out(shape);
-             const py::ssize_t n = t.dims() > 0 ? f.size() / t.dims() : 0;
-             int32_t* o = out.mutable_data();
-             const float* src = f.data();
-             {
-               py::gil_scoped_release release;
-               std::vector<int> nodes(t.num_levels());
-               for (py::ssize_t i = 0; i < n; ++i) {
-                 t.decode(src + i * t.dims(), nodes.data(), decoder);
-                 std::copy(nodes.begin(), nodes.end(), o + i * t.num_levels());
-               }
-             }
-             return out;
-           },
-           py::arg("h"), py::arg("decoder") = "path",
+      .def("decode", &decode_embeddings, py::arg("h"), py::arg("decoder") = "path", py::kw_only(),
+           py::arg("head") = static_cast<const LinearHead*>(nullptr),
            "Decode embeddings h (..., D) to root-to-leaf node ids (..., L) int32. decoder \"path\" "
            "(default): the path with the largest sum of its slots' values, the most probable path "
            "under the per-level softmaxes the loss trains; \"greedy\": top down, the argmax among "
-           "the chosen parent's children at each level. The class id of a path is "
+           "the chosen parent's children at each level; \"path_head\": the path with F's logits "
+           "added at its leaf class, which needs `head` (a LinearHead of this tree: D inputs, K "
+           "classes; run_slam's on_step gets the run's). The class id of a path is "
            "leaf_class(path[-1]).")
       .def("__repr__", [](const ClassTree& t) {
         return "Tree(name='" + t.name() + "', levels=" + std::to_string(t.num_levels()) + ", dims=" +

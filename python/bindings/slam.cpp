@@ -413,9 +413,12 @@ void init_slam(py::module_& m) {
           if (!on_step.is_none())
             o.on_step = [&](const SlamSystem& slam, const Frame& frame, const FrameReport& r) {
               py::gil_scoped_acquire gil;
-              // The map is copied only when a mapping step changed it (tracking leaves it as it was).
+              // The map and F are copied only when a mapping step changed them (tracking leaves
+              // them as they were).
               py::object map = r.mapped ? py::cast(PyGaussianMap(GaussianMap(slam.map()))) : py::none();
-              on_step(frame, r, pose_to_numpy(slam.trajectory().back()), map);
+              py::object head = r.mapped && slam.semantics() ? py::cast(LinearHead(slam.semantics()->head()))
+                                                             : py::none();
+              on_step(frame, r, pose_to_numpy(slam.trajectory().back()), map, head);
             };
           o.on_message = [&](const std::string& msg) {
             if (!progress) return;
@@ -449,8 +452,9 @@ void init_slam(py::module_& m) {
         "(traj_est.txt, metrics.json, map.ply, renders/, checkpoints/ ...) into out_dir. "
         "semantic_mode \"none\", \"flat\" or \"hier\" with `tree` a tree file (docs/formats.md, \"Class-tree file\"; "
         "the dataset must have labels); decoder \"path_head\" (default), \"path\" or \"greedy\" decodes hier mode's levels "
-        "(miou_levels_pct; the greedy figures are in miou_levels_greedy_pct either way). on_frame(report, done, total) is called after every frame; on_step(frame, report, world_to_camera, gaussian_map) before it, "
-        "with the frame as tracked, its estimate ((4, 4)) and, after a mapping step, a copy of the map (else None): for viewers. Ctrl-C stops after a "
+        "(miou_levels_pct; the greedy figures are in miou_levels_greedy_pct either way). on_frame(report, done, total) is called after every frame; on_step(frame, report, world_to_camera, gaussian_map, head) before it, "
+        "with the frame as tracked, its estimate ((4, 4)) and, after a mapping step, a copy of the map and, with semantics, "
+        "of F (a LinearHead; else None): for viewers. Ctrl-C stops after a "
         "checkpoint (resume=True continues) and raises KeyboardInterrupt. Returns RunMetrics.");
 
   py::class_<AteResult>(m, "AteResult", "Absolute trajectory error of camera centres (metres).")

@@ -45,7 +45,8 @@ def test_analytics_are_off():
 def test_live_run_logs_every_frame(live_run):
     out, rrd, metrics = live_run
     rec = Recording(rrd)
-    for entity in per_frame_entities() + [E.INPUT_COLOR, E.INPUT_DEPTH, E.RENDER_COLOR, E.RENDER_DEPTH, E.LABELS]:
+    for entity in per_frame_entities() + [E.INPUT_COLOR, E.INPUT_DEPTH, E.RENDER_COLOR, E.RENDER_DEPTH, E.LABELS,
+                                          E.PREDICTION]:
         assert rec.frames_of(entity) == set(range(FRAMES)), entity
     for level in range(LEVELS):
         assert rec.frames_of(E.LEVEL.format(level)) == set(range(FRAMES))
@@ -116,10 +117,9 @@ def test_view_folder_gives_the_same_entities(live_run, tmp_path):
     rrd = str(tmp_path / "folder.rrd")
     assert view_folder(out, rrd) == 0
     live, folder = Recording(live_rrd), Recording(rrd)
-    # Everything the live run logged, plus what only the finished run has (the prediction,
-    # which needs F, and metrics.json).
+    # Everything the live run logged, plus what only the finished run has (metrics.json).
     assert live.entities <= folder.entities, live.entities - folder.entities
-    assert folder.entities - live.entities == {"/" + E.PREDICTION, "/" + E.METRICS}
+    assert folder.entities - live.entities == {"/" + E.METRICS}
     for entity in per_frame_entities():
         assert folder.frames_of(entity) == set(range(FRAMES)), entity
     # The panels are logged at the evaluated frames (renders/frame%06d.png).
@@ -190,11 +190,15 @@ def test_bad_viewer_arguments(sequence, tmp_path):
                      "--out", str(tmp_path / "out")]) == 2
 
 
-def test_live_command_line(sequence, tmp_path):
-    """hierslam-view --live -- hierslam_run ...: the frames while it runs, then the map."""
+def test_live_command_line(sequence, tmp_path, monkeypatch):
+    """hierslam-view --live -- hierslam_run ...: the frames and the map snapshots while it runs,
+    then the final map."""
     run = os.environ.get("HIERSLAM_RUN") or shutil.which("hierslam_run")
     if not run:
         pytest.skip("hierslam_run not found (ctest sets HIERSLAM_RUN)")
+    # Polled often, so that frame 0's snapshot is seen before frame 5's mapping step replaces it
+    # (tracking four frames and 36 mapping iterations take far longer than this).
+    monkeypatch.setattr(cli, "POLL_SECONDS", 0.01)
     out, rrd = str(tmp_path / "run"), str(tmp_path / "live_cli.rrd")
     root, seq = sequence
     rc = cli.main(["--live", "--save", rrd, "--", run, "--dataset", "replica", "--data-root", root, "--seq", seq,
@@ -204,7 +208,66 @@ def test_live_command_line(sequence, tmp_path):
     rec = Recording(rrd)
     for entity in per_frame_entities():
         assert rec.frames_of(entity) == set(range(FRAMES)), entity
-    assert rec.frames_of(E.MAP) == {FRAMES - 1}
+    records = frame_records(out)
+    mapped = {r["frame"] for r in records if r["mapped"]}
+    # The map after frame 0's mapping step (--live-map, added by --live) before the run ended,
+    # every Gaussian of it; then the final map at the last frame.
+    assert 0 in rec.frames_of(E.MAP) and rec.frames_of(E.MAP) <= mapped | {FRAMES - 1}
+    first = [v for f, v in rec.rows[("/" + E.MAP, "Points3D:positions")] if f == 0][0]
+    assert len(first) == records[0]["gaussians"]
+    assert not os.path.exists(os.path.join(out, "map_live.ply")), "removed by the finished run"
+
+
+def snapshot_bytes(gaussian_map, frame, tmp_path):
+    """A map as map_live.ply's bytes: save_map_ply's, with the header's "comment frame N"."""
+    path = str(tmp_path / "snapshot.ply")
+    hierslam.save_map_ply(path, gaussian_map)
+    with open(path, "rb") as f:
+        data = f.read()
+    return data.replace(b"comment hierslam map\n", b"comment hierslam map\ncomment frame %d\n" % frame, 1)
+
+
+def test_live_map_snapshots_and_bad_ones(live_run, tmp_path):
+    """LiveMap.poll: a new snapshot is logged at the frame it names, an unchanged one not again;
+    a missing one is nothing yet; a cut-short or corrupt one is said, naming the file, and skipped."""
+    out, _, metrics = live_run
+    run_dir = tmp_path / "running"
+    run_dir.mkdir()
+    final = hierslam.load_map_ply(os.path.join(out, "map.ply"))
+    rrd = str(tmp_path / "snap.rrd")
+    logger = viz.Logger.open("save:" + rrd)
+    said = []
+    live = viz.LiveMap(str(run_dir), say=said.append)
+    assert live.poll(logger) is False and not said  # no snapshot yet
+    path = run_dir / "map_live.ply"
+    good = snapshot_bytes(final, 3, tmp_path)
+    path.write_bytes(good)
+    assert live.poll(logger) is True
+    assert live.poll(logger) is False  # unchanged
+    path.write_bytes(good[:len(good) // 2])  # what a reader of a non-atomic write could see
+    assert live.poll(logger) is False
+    path.write_bytes(b"ply\nnot a header\n")
+    assert live.poll(logger) is False
+    assert len(said) == 2 and all(str(path) in m and "map snapshot skipped" in m for m in said), said
+    assert "truncated" in said[0] or "data" in said[0], said[0]
+    path.write_bytes(snapshot_bytes(final, 4, tmp_path))
+    assert live.poll(logger, fallback_frame=9) is True
+    os.remove(path)
+    assert live.poll(logger) is False and len(said) == 2  # removed (the run finished): nothing to say
+    # A snapshot older than the followed run (an earlier run's) is left out.
+    path.write_bytes(good)
+    os.utime(path, (1, 1))
+    assert viz.LiveMap(str(run_dir), since=time.time() - 1, say=said.append).poll(logger) is False
+    logger.rec.flush()
+    logger.rec.disconnect()
+    rec = Recording(rrd)
+    assert rec.frames_of(E.MAP) == {3, 4}
+    assert [len(p) for p in rec.values(E.MAP, "Points3D:positions")] == [metrics["num_gaussians"]] * 2
+
+
+def test_live_command_gets_the_live_map_flag():
+    assert cli.with_live_map(["hierslam_run", "--out", "x"]) == ["hierslam_run", "--out", "x", "--live-map"]
+    assert cli.with_live_map(["hierslam_run", "--live-map", "--out", "x"]) == ["hierslam_run", "--live-map", "--out", "x"]
 
 
 def wait_for_http(url, timeout=60):
@@ -244,6 +307,39 @@ def test_web_viewer_in_headless_chromium(live_run, tmp_path):
         proc.wait(timeout=30)
 
 
+def segmentation_at(rec, entity, frame):
+    """The SegmentationImage of `entity` logged at `frame`, as an (H, W) array."""
+    (fmt,) = [v for f, v in rec.rows[("/" + entity, "SegmentationImage:format")] if f == frame]
+    (buf,) = [v for f, v in rec.rows[("/" + entity, "SegmentationImage:buffer")] if f == frame]
+    (fmt,), (buf,) = fmt, buf  # one image per row: its format, its bytes (as a list of ints)
+    assert fmt["channel_datatype"] == 8  # U16 (Rerun's ChannelDatatype)
+    return np.frombuffer(bytes(buf), np.uint16).reshape(fmt["height"], fmt["width"])
+
+
+def test_live_prediction_is_the_runs_with_class_annotations(live_run):
+    """The live prediction (argmax of F over the rendered embedding) and levels (the run's
+    path_head decoder, with F) at the last frame, whose map and F are the final ones, are the
+    run's own evaluation panel there; the prediction's ids are annotated with class names."""
+    from hierslam.viz.run_folder import read_png, split_tiles
+    out, rrd, _ = live_run
+    rec = Recording(rrd)
+    tree = hierslam.Tree.load(TREE)
+    ((context,),) = rec.values(E.CLASSES, "AnnotationContext:context")
+    named = {c["class_id"]: c["class_description"]["info"]["label"] for c in context}
+    last = FRAMES - 1
+    mapped = {r["frame"] for r in frame_records(out) if r["mapped"]}
+    panel_path = os.path.join(out, "renders", f"frame{last:06d}_semantic_ids.png")
+    assert last in mapped and os.path.isfile(panel_path), "the last frame maps and is evaluated (replica_fast)"
+    _, prediction, *levels = split_tiles(read_png(panel_path), 2 + LEVELS, panel_path)
+    live = segmentation_at(rec, E.PREDICTION, last)
+    assert live.shape == prediction.shape
+    assert set(np.unique(live)) <= set(named) == {c.id for c in tree.classes}
+    assert len(np.unique(live)) > 1
+    assert np.mean(live == prediction) > 0.99, np.mean(live == prediction)
+    for level, tile in enumerate(levels):
+        assert np.mean(segmentation_at(rec, E.LEVEL.format(level), last) == tile) > 0.99, level
+
+
 def test_semantic_id_panels_hold_class_and_node_ids(live_run, sequence):
     """renders/frame%06d_semantic_ids.png: labels | prediction (class ids) | each level's node ids."""
     from hierslam.viz.run_folder import read_png, split_tiles
@@ -274,6 +370,14 @@ def test_flat_semantics_live_and_from_the_folder(sequence, tmp_path):
     live = Recording(live_rrd)
     assert live.frames_of(E.LABELS) == {0, 1, 2}
     assert not any(e.startswith("/" + E.MAP_LEVELS + "/") for e in live.entities)
+    # F's prediction and the levels of the predicted classes, as the run's evaluation has them.
+    assert live.frames_of(E.PREDICTION) == {0, 1, 2}
+    tree = hierslam.Tree.load(TREE)
+    prediction = segmentation_at(live, E.PREDICTION, 2)
+    assert set(np.unique(prediction)) <= {c.id for c in tree.classes}
+    for level in range(LEVELS):
+        ids = segmentation_at(live, E.LEVEL.format(level), 2)
+        assert all(ids[prediction == c][0] == tree.class_path(int(c))[level] for c in np.unique(prediction))
     assert view_folder(out, folder_rrd) == 0
     folder = Recording(folder_rrd)
     assert folder.frames_of(E.LEVEL.format(LEVELS - 1)) == {0}

@@ -3,6 +3,7 @@
 #include <hierslam/map_io.h>
 
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -25,13 +26,16 @@ constexpr int kBaseCount = sizeof(kBaseProperties) / sizeof(kBaseProperties[0]);
 
 }  // namespace
 
-void save_map_ply(const std::string& path, const GaussianMap& map) {
+void save_map_ply(const std::string& path, const GaussianMap& map, const std::string& comment) {
+  if (comment.find_first_of("\r\n") != std::string::npos)
+    throw Error(path + ": a PLY header comment must be one line");
   std::ofstream out(path, std::ios::binary);
   if (!out) throw Error(path + ": cannot write map");
   const int D = map.semantic_dims();
   const size_t n = map.size();
 
   out << "ply\nformat binary_little_endian 1.0\ncomment hierslam map\n";
+  if (!comment.empty()) out << "comment " << comment << "\n";
   out << "element vertex " << n << "\n";
   for (const char* name : kBaseProperties) out << "property float " << name << "\n";
   for (int d = 0; d < D; ++d) out << "property float sem_" << d << "\n";
@@ -49,7 +53,20 @@ void save_map_ply(const std::string& path, const GaussianMap& map) {
     out.write(reinterpret_cast<const char*>(record.data()),
               static_cast<std::streamsize>(record.size() * sizeof(float)));
   }
+  out.close();
   if (!out) throw Error(path + ": write failed");
+}
+
+void save_map_ply_atomically(const std::string& path, const GaussianMap& map, const std::string& comment) {
+  const std::string temporary = path + ".tmp";
+  save_map_ply(temporary, map, comment);
+  std::error_code ec;
+  std::filesystem::rename(temporary, path, ec);  // atomic within one folder (POSIX rename)
+  if (ec) {
+    const std::string why = ec.message();
+    std::filesystem::remove(temporary, ec);
+    throw Error(path + ": cannot replace the map (" + why + ")");
+  }
 }
 
 namespace {

@@ -398,6 +398,13 @@ void write_trajectory_plot(const Trajectories& t, const RunMetrics& metrics, con
   save_trajectory_plot((out / "trajectory.png").string(), est_xyz, gt_xyz, title);
 }
 
+fs::path live_map_file(const RunOptions& options) { return fs::path(options.out_dir) / "map_live.ply"; }
+
+// RunOptions::live_map's snapshot after a mapping step.
+void write_live_map(const SlamSystem& slam, const FrameReport& report, const RunOptions& options) {
+  save_map_ply_atomically(live_map_file(options).string(), slam.map(), "frame " + std::to_string(report.index));
+}
+
 // Where process_frames stopped early, and what to say about it.
 struct FramesStop {
   bool stopped = false;
@@ -438,6 +445,7 @@ FramesStop process_frames(SlamSystem& slam, const Dataset& dataset, const RunOpt
     add_frame(totals, report, say);
     frame_log.append(report, dataset.timestamp(i), slam.trajectory().back(), frame_seconds, slam.map().size(),
                      slam.keyframe_count());
+    if (options.live_map && report.mapped) write_live_map(slam, report, options);
     if (options.on_step) options.on_step(slam, frame, report);
     if (options.on_frame) options.on_frame(report, i + 1, N);
     if (checkpoint_every > 0 && (i + 1) % size_t(checkpoint_every) == 0 && i + 1 < N) write_checkpoint();
@@ -521,6 +529,7 @@ RunMetrics run_slam(const Dataset& dataset, const SlamConfig& config, const RunO
   const Trajectories traj = trajectories(slam, dataset);
   if (traj.any_gt) write_tum_trajectory((out / "traj_gt.txt").string(), traj.gt_stamped);
   save_map_ply((out / "map.ply").string(), slam.map());
+  if (options.live_map) fs::remove(live_map_file(options));  // map.ply is the map now
   const Evaluation evaluation = evaluate(slam, dataset, config, options, level_tree, out, say);
   if (evaluation.interrupted)  // every frame is done and checkpointed; --resume evaluates again
     return stop(N, "interrupted during evaluation: the checkpoint holds all " + std::to_string(N) +

@@ -161,6 +161,20 @@ TEST(HierslamRun, DecodeNamesTheDecoder) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST(HierslamRun, LiveMapIsRemovedWhenTheRunHasItsMap) {
+  // The snapshot's content after each mapping step is tests/slam/test_live_map.cpp's; here the
+  // flag as a user gives it, with --resume too.
+  const fs::path out = hierslam::testing::scratch_dir("cli-live-map") / "run";
+  const Result r = run(base_args(out) + " --live-map");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(out / "map.ply"));
+  EXPECT_FALSE(fs::exists(out / "map_live.ply"));
+  EXPECT_FALSE(fs::exists(out / "map_live.ply.tmp"));
+  const Result resumed = run("--resume '" + out.string() + "' --live-map");
+  EXPECT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_FALSE(fs::exists(out / "map_live.ply"));
+}
+
 TEST(HierslamRun, ASimdVariantTheProcessorLacksIsAnErrorNamingIt) {
   const fs::path out = hierslam::testing::scratch_dir("cli-simd") / "run";
   const Result r = run(base_args(out), fs::current_path(), "HIERSLAM_SIMD=avx9000");

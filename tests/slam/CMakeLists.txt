@@ -1,5 +1,6 @@
 hierslam_add_test(test_slam slam test_map_init.cpp test_tracking.cpp test_run.cpp test_real_sequences.cpp
-                  test_run_robustness.cpp test_checkpoint_files.cpp test_keyframe_store.cpp test_frame_log.cpp)
+                  test_run_robustness.cpp test_checkpoint_files.cpp test_keyframe_store.cpp test_frame_log.cpp
+                  test_live_map.cpp)
 target_link_libraries(test_slam PRIVATE hierslam_synth ${OpenCV_LIBS})  # OpenCV: the tests break a depth image
 target_include_directories(test_slam SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 hierslam_add_test(test_slam_ceres slam test_tracker_ceres.cpp)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import hierslam
-from conftest import cheap_config
+from conftest import REPO, cheap_config
 
 
 def test_config_from_dict_and_fields():
@@ -112,3 +112,26 @@ def test_semantic_slam_with_a_flat_tree(tiny_sequence):
     assert m.semantic_dims == tree.dims and m.semantics.shape == (len(m), tree.dims)
     out = m.render(intrinsics=ds.intrinsics, world_to_camera=slam.trajectory[-1])
     assert out["semantics"].shape == (96, 128, tree.dims)
+
+
+def test_on_step_gets_f_after_each_mapping_step(tiny_sequence, tmp_path):
+    """on_step's fifth argument: F (a LinearHead copy) after each mapping step of a semantic run,
+    None otherwise; the last one is the run's semantic_head.json."""
+    import json
+    tree_file = os.path.join(REPO, "data", "trees", "replica.json")
+    ds = hierslam.open_dataset("replica", *tiny_sequence, max_frames=4)
+    out = str(tmp_path / "run")
+    seen = []
+    hierslam.run_slam(ds, cheap_config(), out, progress=False, semantic_mode="hier", tree=tree_file,
+                      on_step=lambda f, r, pose, m, head: seen.append((r.mapped, head)))
+    tree = hierslam.Tree.load(tree_file)
+    assert [mapped for mapped, _ in seen] == [True, True, False, True]  # frame 0, (t + 1) % 2 == 0
+    assert [head is not None for _, head in seen] == [mapped for mapped, _ in seen]
+    heads = [head for _, head in seen if head is not None]
+    assert all((h.classes, h.dims) == (tree.num_classes, tree.dims) for h in heads)
+    assert not np.array_equal(heads[0].weights, heads[1].weights)  # trained between the steps: copies
+    with open(os.path.join(out, "semantic_head.json")) as f:
+        final = np.asarray(json.load(f)["weights_row_major_then_bias"], np.float32)
+    k, d = tree.num_classes, tree.dims
+    assert np.array_equal(heads[-1].weights, final[:k * d].reshape(k, d))
+    assert np.array_equal(heads[-1].bias, final[k * d:])

@@ -25,10 +25,13 @@ def test_run_slam_with_a_viewer_fails_before_running(tiny_sequence, tmp_path):
     with pytest.raises(ImportError, match=r"\[viewer\]"):
         hierslam.run_slam(ds, cheap_config(), str(out), viewer="save:" + str(tmp_path / "x.rrd"), progress=False)
     assert not out.exists()
-    # Without a viewer the same call runs, and on_step sees every frame and the maps.
+    # Without a viewer the same call runs, and on_step sees every frame and the maps (and no
+    # F without semantics: test_slam.py has the semantic run's).
     seen = []
     hierslam.run_slam(ds, cheap_config(), str(out), progress=False,
-                      on_step=lambda f, r, pose, m: seen.append((f.index, r.mapped, pose.shape, m is not None)))
-    assert [(i, mapped == has_map) for i, mapped, _, has_map in seen] == [(0, True), (1, True)]
-    assert all(shape == (4, 4) for _, _, shape, _ in seen)
+                      on_step=lambda f, r, pose, m, head: seen.append((f.index, r.mapped, pose.shape, m is not None,
+                                                                       head)))
+    assert [(i, mapped == has_map) for i, mapped, _, has_map, _ in seen] == [(0, True), (1, True)]
+    assert all(shape == (4, 4) for _, _, shape, _, _ in seen)
+    assert all(head is None for *_, head in seen)
     assert os.path.isfile(out / "frames.jsonl") and os.path.isfile(out / "camera.json")

@@ -46,6 +46,7 @@ from ._core import (  # noqa: F401  (re-exported)
     FrameReport,
     GaussianMap,
     Intrinsics,
+    LinearHead,
     MappingConfig,
     RunMetrics,
     Slam,
@@ -108,8 +109,9 @@ def run_slam(dataset: Dataset, config: SlamConfig, out_dir: str, *, viewer: Any 
     viewer: watch the run live in Rerun (the optional extra ``pip install "./python[viewer]"``):
     ``"spawn"`` (the native viewer), ``"serve"`` (the web viewer on 127.0.0.1), ``"save:PATH.rrd"``
     (a recording file), or a ``hierslam.viz.Logger``. It logs every frame's camera, images, the
-    map rendered at the estimate and the statistics, and the map after each mapping step; a
-    given on_step is still called.
+    map rendered at the estimate (with semantics: its prediction, argmax of F, and its levels,
+    decoded with the run's decoder) and the statistics, and the map after each mapping step; a
+    given on_step(frame, report, world_to_camera, gaussian_map, head) is still called.
     """
     if viewer is None:
         return _core.run_slam(dataset, config, _os.fspath(out_dir), on_step=on_step, **options)
@@ -119,12 +121,13 @@ def run_slam(dataset: Dataset, config: SlamConfig, out_dir: str, *, viewer: Any 
         viewer, name=_os.path.basename(_os.path.normpath(_os.fspath(out_dir))))
     tree = Tree.load(options["tree"]) if options.get("semantic_mode", "none") != "none" and options.get("tree") else None
     gt = [dataset.ground_truth(i) for i in range(len(dataset))]
-    logger.log_setup(dataset.intrinsics, tree=tree, ground_truth=[g for g in gt if g is not None])
+    logger.log_setup(dataset.intrinsics, tree=tree, ground_truth=[g for g in gt if g is not None],
+                     decoder=options.get("decoder", "path_head"))
 
-    def step(frame, report, world_to_camera, gaussian_map):
-        logger.on_step(frame, report, world_to_camera, gaussian_map)
+    def step(frame, report, world_to_camera, gaussian_map, head):
+        logger.on_step(frame, report, world_to_camera, gaussian_map, head)
         if on_step is not None:
-            on_step(frame, report, world_to_camera, gaussian_map)
+            on_step(frame, report, world_to_camera, gaussian_map, head)
 
     metrics = _core.run_slam(dataset, config, _os.fspath(out_dir), on_step=step, **options)
     logger.flush()

@@ -16,6 +16,7 @@ from ._core import (
     FrameReport as FrameReport,
     GaussianMap as GaussianMap,
     Intrinsics as Intrinsics,
+    LinearHead as LinearHead,
     MappingConfig as MappingConfig,
     RunMetrics as RunMetrics,
     Slam as Slam,
@@ -61,7 +62,8 @@ def load_config(source: Union[str, os.PathLike[str], Mapping[str, Any]]) -> Slam
 
 def run_slam(dataset: Dataset, config: SlamConfig, out_dir: Union[str, os.PathLike[str]], *,
              viewer: Any = None,
-             on_step: Optional[Callable[[Frame, FrameReport, npt.NDArray[np.float64], Optional[GaussianMap]], None]] = None,
+             on_step: Optional[Callable[[Frame, FrameReport, npt.NDArray[np.float64], Optional[GaussianMap],
+                                       Optional[LinearHead]], None]] = None,
              resume: bool = False, backend: str = "cpu", semantic_mode: str = "none", tree: str = "",
              decoder: str = "path_head", progress: bool = True,
              on_frame: Optional[Callable[[FrameReport, int, int], None]] = None) -> RunMetrics:

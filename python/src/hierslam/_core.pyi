@@ -277,8 +277,22 @@ class Tree:
     def leaf_class(self, node_id: int) -> int: ...
     def encode(self, class_ids: npt.ArrayLike) -> npt.NDArray[np.float32]:
         """Target codes (..., D) of class ids."""
-    def decode(self, h: _FloatArray, decoder: str = "path") -> npt.NDArray[np.int32]:
-        """Root-to-leaf node ids (..., L) of embeddings (..., D): the best path, or greedy top down."""
+    def decode(self, h: _FloatArray, decoder: str = "path", *,
+               head: Optional[LinearHead] = None) -> npt.NDArray[np.int32]:
+        """Root-to-leaf node ids (..., L) of embeddings (..., D): the best path (with F's logits at
+        the leaves for "path_head", which needs head), or greedy top down."""
+
+class LinearHead:
+    """F, the semantics' linear head (D -> K): logits = weights @ h + bias."""
+    def __init__(self, weights: _FloatArray, bias: _FloatArray) -> None: ...
+    @property
+    def dims(self) -> int: ...
+    @property
+    def classes(self) -> int: ...
+    @property
+    def weights(self) -> npt.NDArray[np.float32]: ...
+    @property
+    def bias(self) -> npt.NDArray[np.float32]: ...
 
 # ----------------------------------------------------------------------------- SLAM
 
@@ -423,7 +437,8 @@ def run_slam(dataset: Dataset, config: SlamConfig, out_dir: str, *, resume: bool
              backend: str = "cpu", semantic_mode: str = "none", tree: str = "",
              decoder: str = "path_head", progress: bool = True,
              on_frame: Optional[Callable[[FrameReport, int, int], None]] = None,
-             on_step: Optional[Callable[[Frame, FrameReport, npt.NDArray[np.float64], Optional[GaussianMap]], None]] = None) -> RunMetrics:
+             on_step: Optional[Callable[[Frame, FrameReport, npt.NDArray[np.float64], Optional[GaussianMap],
+                                       Optional[LinearHead]], None]] = None) -> RunMetrics:
     """Run SLAM over `dataset` as hierslam_run does, writing its outputs into out_dir."""
 
 class AteResult:

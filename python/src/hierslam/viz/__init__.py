@@ -27,7 +27,7 @@ except ImportError as _e:  # pragma: no cover - the message is the point
 from .logger import Logger  # noqa: E402,F401
 from .map_points import DEFAULT_POINT_BUDGET, map_points  # noqa: E402,F401
 from .recording import open_recording  # noqa: E402,F401
-from .run_folder import RunFolderError, log_run_folder  # noqa: E402,F401
+from .run_folder import LiveMap, RunFolderError, log_run_folder  # noqa: E402,F401
 
-__all__ = ["Logger", "DEFAULT_POINT_BUDGET", "map_points", "open_recording", "RunFolderError",
+__all__ = ["Logger", "DEFAULT_POINT_BUDGET", "LiveMap", "map_points", "open_recording", "RunFolderError",
            "log_run_folder"]

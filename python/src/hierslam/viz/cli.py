@@ -3,9 +3,10 @@
     hierslam-view RUN_DIR [--save PATH.rrd | --serve | --spawn] [--points N]
     hierslam-view --live [--save PATH.rrd | --serve | --spawn] -- hierslam_run --out DIR ...
 
---live starts the command and follows its run folder (--out, or --resume's folder): the camera,
-its path and the per-frame statistics as each frame completes (frames.jsonl), then, once the
-run has finished, its map, render panels and semantics.
+--live starts the command, with --live-map added, and follows its run folder (--out, or
+--resume's folder): the camera, its path and the per-frame statistics as each frame completes
+(frames.jsonl), the map after each mapping step (map_live.ply), then, once the run has finished,
+its final map, render panels and semantics.
 """
 from __future__ import annotations
 
@@ -19,7 +20,8 @@ from typing import List, Optional
 from .logger import Logger
 from .map_points import DEFAULT_POINT_BUDGET
 from .recording import open_recording
-from .run_folder import RunFolderError, log_run_folder, log_run_frames, log_run_results, log_run_setup
+from .run_folder import (LiveMap, RunFolderError, log_run_folder, log_run_frames, log_run_results,
+                         log_run_setup)
 
 POLL_SECONDS = 0.5
 
@@ -71,6 +73,12 @@ def out_dir_of(command: List[str]) -> Optional[str]:
     return None
 
 
+def with_live_map(command: List[str]) -> List[str]:
+    """The command with hierslam_run's --live-map (the map after each mapping step) added, unless
+    it has it."""
+    return command if "--live-map" in command else command + ["--live-map"]
+
+
 def viewer_of(args) -> str:
     if args.save:
         return "save:" + args.save
@@ -78,13 +86,15 @@ def viewer_of(args) -> str:
 
 
 def follow(command: List[str], run_dir: str, logger: Logger) -> int:
-    """Runs `command`, logging its frames as frames.jsonl grows; returns its exit code."""
+    """Runs `command`, logging its frames as frames.jsonl grows and its map each time
+    map_live.ply is replaced; returns its exit code."""
     started = time.time()
     try:
         proc = subprocess.Popen(command)
     except OSError as e:
         raise RunFolderError(f"cannot run {command[0]}: {e.strerror}") from e
     camera_file = os.path.join(run_dir, "camera.json")
+    live_map = LiveMap(run_dir, since=started - 1)
     logged = 0
     set_up = False
     try:
@@ -97,6 +107,7 @@ def follow(command: List[str], run_dir: str, logger: Logger) -> int:
                 set_up = True
             if set_up:
                 logged += log_run_frames(run_dir, logger, start_frame=logged, trajectory_fallback=False)
+                live_map.poll(logger, fallback_frame=max(logged - 1, 0))
             if not running:
                 break
             time.sleep(POLL_SECONDS)
@@ -113,10 +124,10 @@ def main(argv: Optional[List[str]] = None) -> int:
         logger = Logger(open_recording(viewer_of(args), name=os.path.basename(os.path.normpath(args.run_dir)),
                                        web_port=args.web_port), point_budget=args.points)
         if args.live:
-            rc = follow(args.command, args.run_dir, logger)
+            rc = follow(with_live_map(args.command), args.run_dir, logger)
             if rc != 0:
-                print(f"[hierslam-view] the run exited with code {rc}: its frames so far are logged, "
-                      "not its map", file=sys.stderr)
+                print(f"[hierslam-view] the run exited with code {rc}: its frames and map snapshots so far "
+                      "are logged, not its final map", file=sys.stderr)
         else:
             rc = 0
             log_run_folder(args.run_dir, logger)

@@ -24,7 +24,7 @@ class Logger:
     """Logs one run into `recording` (a rerun.RecordingStream; Logger.open makes one).
 
     Call log_setup once, then per frame log_frame (or log_step with a hierslam.Slam), and
-    log_map after each mapping step. `point_budget` bounds the map's points (a deterministic
+    log_map after each mapping step (and set_head with F, when there is one). `point_budget` bounds the map's points (a deterministic
     subsample); `render_every` renders the map at the estimate every that many frames (0: never)
     for the rendered images.
     """
@@ -39,7 +39,11 @@ class Logger:
         self.point_budget = point_budget
         self.render_every = render_every
         self.tree = None
+        self.decoder = "path"
         self.intrinsics = None
+        self._head = None  # F (a hierslam.LinearHead) as of the last mapping step
+        self._class_ids = None  # class index k -> class id (F's rows are the tree's classes in order)
+        self._class_paths = None  # class id -> its node per level (the flat mode's levels)
         self._centres: list = []
         self._map = None  # the last map logged, which tracking uses until the next mapping step
         self._keyframes = 0  # counted from the reports where the caller gives no count
@@ -51,11 +55,17 @@ class Logger:
         return cls(open_recording(viewer, name=name), **kwargs)
 
     # ------------------------------------------------------------------ static parts
-    def log_setup(self, intrinsics, *, tree=None, ground_truth: Optional[Sequence[np.ndarray]] = None) -> None:
+    def log_setup(self, intrinsics, *, tree=None, ground_truth: Optional[Sequence[np.ndarray]] = None,
+                  decoder: str = "path") -> None:
         """The camera's intrinsics, the class tree's annotations (a hierslam.Tree) and the
-        ground-truth path (camera-to-world poses), which do not change over the run."""
+        ground-truth path (camera-to-world poses), which do not change over the run. `decoder`
+        decodes the levels ("path", "path_head" once set_head gave F, "greedy"), as the run does."""
         self.intrinsics = intrinsics
         self.tree = tree
+        self.decoder = decoder
+        if tree is not None:
+            self._class_ids = np.array([c.id for c in tree.classes], dtype=np.int64)
+            self._class_paths = _class_path_table(tree)
         self.rec.send_blueprint(default_blueprint(tree.num_levels if tree is not None else 0))
         if tree is not None:
             self.rec.log(E.CLASSES, _class_descriptions((c.id, c.name) for c in tree.classes), static=True)
@@ -119,17 +129,53 @@ class Logger:
         out = self._map.render(intrinsics=self.intrinsics, world_to_camera=np.asarray(world_to_camera))
         self.rec.log(E.RENDER_COLOR, rr.Image(_to_uint8(out["color"])))
         self.rec.log(E.RENDER_DEPTH, rr.DepthImage(out["depth"], meter=1.0))
+        if self.tree is None or "semantics" not in out:
+            return
+        prediction = self._predict(out["semantics"])
+        if prediction is not None:
+            self.rec.log(E.PREDICTION, rr.SegmentationImage(prediction.astype(np.uint16)))
+        levels = None
         if self._decodes(self._map):
-            levels = np.asarray(self.tree.decode(out["semantics"], "path"))
+            decoder, head = self._level_decoder()
+            levels = np.asarray(self.tree.decode(out["semantics"], decoder, head=head))
+        elif prediction is not None:
+            levels = self._class_paths[prediction]  # flat mode: the levels of the predicted class
+        if levels is not None:
             for level in range(levels.shape[-1]):
                 self.rec.log(E.LEVEL.format(level), rr.SegmentationImage(levels[..., level].astype(np.uint16)))
+
+    # ------------------------------------------------------------------ F
+    def set_head(self, head) -> None:
+        """F (a hierslam.LinearHead) as trained so far: the prediction of the following renders,
+        and the path_head decoder's scores."""
+        if head is not None and self.tree is not None and head.classes != self.tree.num_classes:
+            raise ValueError(f"the head has {head.classes} classes and the tree '{self.tree.name}' "
+                             f"{self.tree.num_classes}: not the run's tree")
+        self._head = head
+
+    def _predict(self, semantics) -> Optional[np.ndarray]:
+        """The class id per pixel of argmax_k (W h + b)_k (ties: the lower k), as the run's
+        evaluation predicts; None without F, or for a map whose channels are not F's inputs."""
+        h = np.asarray(semantics, dtype=np.float32)
+        if self._head is None or h.shape[-1] != self._head.dims:
+            return None
+        logits = h @ np.asarray(self._head.weights).T + np.asarray(self._head.bias)
+        return self._class_ids[np.argmax(logits, axis=-1)]
+
+    def _level_decoder(self):
+        """The decoder of the levels and the head it needs: the run's, or "path" while there is no F."""
+        if self.decoder == "path_head":
+            return ("path_head", self._head) if self._head is not None else ("path", None)
+        return self.decoder, None
 
     # ------------------------------------------------------------------ the map
     def log_map(self, gaussian_map, *, keep_for_renders: bool = True) -> None:
         """The map at the current frame: its points (at most point_budget) with the Gaussians'
         colours and radii and, with a tree, one entity per level coloured by node. The map is
         kept to render the following frames (keep_for_renders)."""
-        pts = map_points(gaussian_map, self.point_budget, self.tree if self._decodes(gaussian_map) else None)
+        decoder, head = self._level_decoder()
+        pts = map_points(gaussian_map, self.point_budget, self.tree if self._decodes(gaussian_map) else None,
+                         decoder=decoder, head=head)
         self.rec.log(E.MAP, rr.Points3D(pts["positions"], colors=pts["colors"], radii=pts["radii"]))
         if "levels" in pts:
             for level in range(pts["levels"].shape[1]):
@@ -156,11 +202,13 @@ class Logger:
                        labels=frame.labels, report=report, gaussians=len(self._map) if self._map else None,
                        keyframes=slam.keyframe_count)
 
-    def on_step(self, frame, report, world_to_camera, gaussian_map) -> None:
+    def on_step(self, frame, report, world_to_camera, gaussian_map, head=None) -> None:
         """run_slam's on_step callback: the frame, its report, its estimate and, after a mapping
-        step, the map."""
+        step, the map and, with semantics, F."""
         if self.intrinsics is None:
             self.intrinsics = frame.intrinsics
+        if head is not None:
+            self.set_head(head)
         if gaussian_map is not None:
             self.rec.set_time(E.TIMELINE, sequence=int(report.index))
             self.log_map(gaussian_map)
@@ -171,6 +219,14 @@ class Logger:
 
     def flush(self) -> None:
         self.rec.flush()
+
+
+def _class_path_table(tree) -> np.ndarray:
+    """(max class id + 1, L) int32: the node of each level on each class's path (-1 rows: no class)."""
+    table = np.full((max(c.id for c in tree.classes) + 1, tree.num_levels), -1, dtype=np.int32)
+    for c in tree.classes:
+        table[c.id] = tree.class_path(c.id)
+    return table
 
 
 def _to_uint8(color) -> np.ndarray:

@@ -21,10 +21,11 @@ def subsample_indices(n: int, budget: int, seed: int = 0) -> np.ndarray:
 
 
 def map_points(gaussian_map, budget: int = DEFAULT_POINT_BUDGET, tree=None,
-               decoder: str = "path") -> dict:
+               decoder: str = "path", head=None) -> dict:
     """Points of `gaussian_map` (a hierslam.GaussianMap): ``positions`` (M, 3), ``colors``
     (M, 3) in [0, 1], ``radii`` (M,) the Gaussians' radii, M <= budget; with a `tree` and a
-    semantic map also ``levels`` (M, L) int32, the node id of each level (Tree.decode)."""
+    semantic map also ``levels`` (M, L) int32, the node id of each level (Tree.decode with
+    `decoder`, and F as `head` for "path_head")."""
     idx = subsample_indices(len(gaussian_map), budget)
     out = {
         "positions": np.asarray(gaussian_map.means)[idx].astype(np.float32),
@@ -35,7 +36,7 @@ def map_points(gaussian_map, budget: int = DEFAULT_POINT_BUDGET, tree=None,
         if gaussian_map.semantic_dims != tree.dims:
             raise ValueError(f"the map has {gaussian_map.semantic_dims} semantic channels and the "
                              f"tree '{tree.name}' {tree.dims}: not the map's tree")
-        out["levels"] = np.asarray(tree.decode(np.asarray(gaussian_map.semantics)[idx], decoder))
+        out["levels"] = np.asarray(tree.decode(np.asarray(gaussian_map.semantics)[idx], decoder, head=head))
     return out
 
 

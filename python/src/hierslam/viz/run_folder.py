@@ -18,6 +18,8 @@ import hierslam
 from . import entities as E
 from .logger import Logger
 
+LIVE_MAP = "map_live.ply"  # hierslam_run --live-map: the map after its latest mapping step
+LIVE_MAP_FRAME = re.compile(rb"^comment frame (\d+)\r?$", re.MULTILINE)
 RENDER_PANEL = re.compile(r"^frame(\d{6})\.png$")
 SEMANTIC_IDS_PANEL = re.compile(r"^frame(\d{6})_semantic_ids\.png$")
 
@@ -244,3 +246,47 @@ def log_render_panels(renders_dir: str, logger: Logger, say: Callable[[str], Non
         logger.rec.log(E.PREDICTION, rr.SegmentationImage(tiles[1]))
         for level, tile in enumerate(tiles[2:]):
             logger.rec.log(E.LEVEL.format(level), rr.SegmentationImage(tile))
+
+
+def snapshot_frame(path: str) -> Optional[int]:
+    """The frame a map_live.ply follows: its header's "comment frame N" (None without one)."""
+    with open(path, "rb") as f:
+        head = f.read(65536)
+    header = head.split(b"end_header", 1)[0]
+    m = LIVE_MAP_FRAME.search(header)
+    return int(m.group(1)) if m else None
+
+
+class LiveMap:
+    """A running hierslam_run --live-map's snapshot, map_live.ply: poll() logs the map each
+    time the run has replaced the file (a new mtime, size or inode) since the last poll, on the
+    frame timeline at the frame its header names. A file older than `since` (an earlier run's)
+    is left out; a missing one is nothing yet; an unreadable one is said, naming it, and skipped."""
+
+    def __init__(self, run_dir: str, *, since: float = 0.0, say: Callable[[str], None] = _say):
+        self.path = os.path.join(run_dir, LIVE_MAP)
+        self.since = since
+        self.say = say
+        self._seen = None
+
+    def poll(self, logger: Logger, fallback_frame: int = 0) -> bool:
+        """Logs the snapshot if it changed; True when it logged one."""
+        try:
+            st = os.stat(self.path)
+        except FileNotFoundError:
+            return False
+        key = (st.st_mtime_ns, st.st_size, st.st_ino)
+        if key == self._seen or st.st_mtime < self.since:
+            return False
+        self._seen = key
+        try:
+            frame = snapshot_frame(self.path)
+            gaussian_map = hierslam.load_map_ply(self.path)
+        except (OSError, hierslam.Error) as e:
+            if os.path.exists(self.path):  # gone meanwhile: the run finished, map.ply has it
+                why = str(e) if self.path in str(e) else f"{self.path}: {e}"
+                self.say(f"{why}: map snapshot skipped")
+            return False
+        logger.rec.set_time(E.TIMELINE, sequence=fallback_frame if frame is None else frame)
+        logger.log_map(gaussian_map, keep_for_renders=False)
+        return True
