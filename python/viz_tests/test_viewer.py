@@ -318,26 +318,28 @@ def segmentation_at(rec, entity, frame):
 
 def test_live_prediction_is_the_runs_with_class_annotations(live_run):
     """The live prediction (argmax of F over the rendered embedding) and levels (the run's
-    path_head decoder, with F) at the last frame, whose map and F are the final ones, are the
-    run's own evaluation panel there; the prediction's ids are annotated with class names."""
+    path_head decoder, with F) at the last mapped frame, whose map and F are the final ones, are
+    the run's own evaluation panel there; the prediction's ids are annotated with class names."""
     from hierslam.viz.run_folder import read_png, split_tiles
     out, rrd, _ = live_run
     rec = Recording(rrd)
     tree = hierslam.Tree.load(TREE)
     ((context,),) = rec.values(E.CLASSES, "AnnotationContext:context")
     named = {c["class_id"]: c["class_description"]["info"]["label"] for c in context}
-    last = FRAMES - 1
-    mapped = {r["frame"] for r in frame_records(out) if r["mapped"]}
+    # The last mapping step's frame: from there on the map and F are the final ones.
+    last = max(r["frame"] for r in frame_records(out) if r["mapped"])
     panel_path = os.path.join(out, "renders", f"frame{last:06d}_semantic_ids.png")
-    assert last in mapped and os.path.isfile(panel_path), "the last frame maps and is evaluated (replica_fast)"
+    assert os.path.isfile(panel_path), "replica_fast evaluates the frames it maps on (every 5th)"
     _, prediction, *levels = split_tiles(read_png(panel_path), 2 + LEVELS, panel_path)
     live = segmentation_at(rec, E.PREDICTION, last)
     assert live.shape == prediction.shape
     assert set(np.unique(live)) <= set(named) == {c.id for c in tree.classes}
     assert len(np.unique(live)) > 1
-    assert np.mean(live == prediction) > 0.99, np.mean(live == prediction)
+    # Exactly: the same map, pose, rasterizer and F (decoder="path" differs on a few pixels).
+    assert np.array_equal(live, prediction), np.mean(live == prediction)
     for level, tile in enumerate(levels):
-        assert np.mean(segmentation_at(rec, E.LEVEL.format(level), last) == tile) > 0.99, level
+        ids = segmentation_at(rec, E.LEVEL.format(level), last)
+        assert np.array_equal(ids, tile), (level, np.mean(ids == tile))
 
 
 def test_semantic_id_panels_hold_class_and_node_ids(live_run, sequence):
