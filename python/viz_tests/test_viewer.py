@@ -265,6 +265,23 @@ def test_live_map_snapshots_and_bad_ones(live_run, tmp_path):
     assert [len(p) for p in rec.values(E.MAP, "Points3D:positions")] == [metrics["num_gaussians"]] * 2
 
 
+def test_view_folder_of_a_stopped_live_map_run(live_run, tmp_path, capsys):
+    """A stopped --live-map run has no map.ply but its last map_live.ply: that map, at its frame."""
+    out, _, metrics = live_run
+    stopped = str(tmp_path / "stopped")
+    shutil.copytree(out, stopped)
+    final = hierslam.load_map_ply(os.path.join(stopped, "map.ply"))
+    os.remove(os.path.join(stopped, "map.ply"))
+    with open(os.path.join(stopped, "map_live.ply"), "wb") as f:
+        f.write(snapshot_bytes(final, 2, tmp_path))
+    rrd = str(tmp_path / "stopped.rrd")
+    assert view_folder(stopped, rrd) == 0
+    assert "map.ply is missing" in capsys.readouterr().err
+    rec = Recording(rrd)
+    assert rec.frames_of(E.MAP) == {2}
+    assert len(rec.values(E.MAP, "Points3D:positions")[-1]) == metrics["num_gaussians"]
+
+
 def test_live_command_gets_the_live_map_flag():
     assert cli.with_live_map(["hierslam_run", "--out", "x"]) == ["hierslam_run", "--out", "x", "--live-map"]
     assert cli.with_live_map(["hierslam_run", "--live-map", "--out", "x"]) == ["hierslam_run", "--live-map", "--out", "x"]

@@ -181,8 +181,9 @@ def log_run_frames(run_dir: str, logger: Logger, *, start_frame: int = 0, say: C
 
 
 def log_run_results(run_dir: str, logger: Logger, *, say: Callable[[str], None] = _say) -> None:
-    """What a finished run wrote at the end: map.ply (at the last frame), the render and
-    semantic panels (at their frames), metrics.json."""
+    """What a finished run wrote at the end: map.ply (at the last frame; without it, a stopped
+    --live-map run's map_live.ply, at its frame), the render and semantic panels (at their
+    frames), metrics.json."""
     _check_folder(run_dir)
     path = lambda name: os.path.join(run_dir, name)  # noqa: E731
     last = 0
@@ -197,6 +198,10 @@ def log_run_results(run_dir: str, logger: Logger, *, say: Callable[[str], None] 
             raise RunFolderError(str(e) if "map.ply" in str(e) else f"{path('map.ply')}: {e}") from e
         logger.rec.set_time(E.TIMELINE, sequence=last)
         logger.log_map(gaussian_map, keep_for_renders=False)
+    elif os.path.isfile(path(LIVE_MAP)):  # a stopped --live-map run: its last snapshot
+        say(f"{path('map.ply')} is missing (the run has not finished?): the map of its last snapshot, "
+            f"{path(LIVE_MAP)}")
+        LiveMap(run_dir, say=say).poll(logger, fallback_frame=last)
     else:
         say(f"{path('map.ply')} is missing (the run has not finished?): no map")
     log_render_panels(path("renders"), logger, say)
