@@ -16,18 +16,10 @@ shift 2
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 RAY_VERSION="2.61.0"
 
-if ! "$VENV/bin/python" -c "import matplotlib, ray, sys; sys.exit(ray.__version__ != '$RAY_VERSION')" >/dev/null 2>&1; then
-  rm -rf "$VENV"
-  "$PYTHON" -m venv --system-site-packages "$VENV"
-  start=$(date +%s)
-  if ! "$VENV/bin/python" -m pip install -q --disable-pip-version-check --timeout 30 --retries 1 \
-        "ray==$RAY_VERSION" matplotlib "numpy<2"; then
-    echo "[suite tests] could not install ray==$RAY_VERSION and matplotlib (offline?): skipped"
-    rm -rf "$VENV"
-    exit 77
-  fi
-  echo "[suite tests] installed ray==$RAY_VERSION and matplotlib into $VENV in $(( $(date +%s) - start )) s"
-fi
+source "$HERE/scripts/test_venv.sh"
+ensure_test_venv "suite tests" "$PYTHON" "$VENV" \
+  "import matplotlib, ray, sys; sys.exit(ray.__version__ != '$RAY_VERSION')" \
+  "ray==$RAY_VERSION" matplotlib "numpy<2"
 export PYTHONPATH="$HERE/python/src" PYTHONDONTWRITEBYTECODE=1 RAY_USAGE_STATS_ENABLED=0
 export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-PASSIVE}"
 exec "$VENV/bin/python" -m pytest -q -p no:cacheprovider \

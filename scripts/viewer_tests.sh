@@ -17,18 +17,10 @@ HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 RERUN_VERSION="0.47.0"
 RERUN_REQUIREMENT="rerun-sdk[numpy1]==$RERUN_VERSION"
 
-if ! "$VENV/bin/python" -c "import rerun, sys; sys.exit(rerun.__version__ != '$RERUN_VERSION')" >/dev/null 2>&1; then
-  rm -rf "$VENV"
-  "$PYTHON" -m venv --system-site-packages "$VENV"
-  start=$(date +%s)
-  if ! "$VENV/bin/python" -m pip install -q --disable-pip-version-check --timeout 30 --retries 1 \
-        "$RERUN_REQUIREMENT" "numpy<2"; then
-    echo "[viewer tests] could not install $RERUN_REQUIREMENT (offline?): skipped"
-    rm -rf "$VENV"
-    exit 77
-  fi
-  echo "[viewer tests] installed $RERUN_REQUIREMENT into $VENV in $(( $(date +%s) - start )) s"
-fi
+source "$HERE/scripts/test_venv.sh"
+ensure_test_venv "viewer tests" "$PYTHON" "$VENV" \
+  "import rerun, sys; sys.exit(rerun.__version__ != '$RERUN_VERSION')" \
+  "$RERUN_REQUIREMENT" "numpy<2"
 export PYTHONPATH="$MODULE_DIR" PYTHONDONTWRITEBYTECODE=1
 export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-PASSIVE}"
 exec "$VENV/bin/python" -m pytest -q -p no:cacheprovider "$HERE/python/viz_tests" "$@"
