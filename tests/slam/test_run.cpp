@@ -145,9 +145,15 @@ TEST(SlamConfigFile, UnknownKeysAndBadValuesNameTheKey) {
   EXPECT_EQ(ok.mapping.iterations, 7);
   EXPECT_EQ(ok.seed, 3u);
   EXPECT_EQ(ok.tracking.iterations, 40);  // default kept
-  // Every shipped config loads.
-  for (const auto& entry : fs::directory_iterator(fs::path(HIERSLAM_SOURCE_DIR) / "configs"))
+  // Every shipped SLAM config loads (configs/*.json; configs/suites/ holds hierslam-suite's files,
+  // which its own tests check).
+  int shipped = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(HIERSLAM_SOURCE_DIR) / "configs")) {
+    if (!entry.is_regular_file() || entry.path().extension() != ".json") continue;
     EXPECT_NO_THROW(load_slam_config(entry.path().string())) << entry.path();
+    ++shipped;
+  }
+  EXPECT_GE(shipped, 6);
 }
 
 TEST(SlamRun, RejectsFramesOutOfOrderAndWrongSize) {
