@@ -148,7 +148,7 @@ void main() {
   }
   const uint sem_at = pixel * pc.semantic_dims;  // this pixel's semantic gradients
   // Only the semantic pixel set's gradients are read (the forward blended semantics there).
-  const uint grad_dims = hs_semantic_pixel(pc.semantic_key, pc.semantic_threshold, pixel) ? pc.grad_dims : 0u;
+  const uint grad_dims = hs_semantic_tile(pc.semantic_key, pc.semantic_threshold, tile) ? pc.grad_dims : 0u;
 
   // Keys past every pixel's last contributor touch nothing (their records are zero).
   if (lid == 0) s_tile_last = 0;

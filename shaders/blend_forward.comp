@@ -70,7 +70,7 @@ void main() {
   const uint pixel = py * pc.width + px;
   // Semantic channels are written everywhere (0 outside the set) and blended in the set.
   const uint D = pc.render_dims;
-  const bool semantic_pixel = hs_semantic_pixel(pc.semantic_key, pc.semantic_threshold, pixel);
+  const bool semantic_pixel = hs_semantic_tile(pc.semantic_key, pc.semantic_threshold, tile);
   const uint list_begin = tile_ranges[2 * tile], list_end = tile_ranges[2 * tile + 1];
   const uint begin = list_begin + min(pc.window_begin, list_end - list_begin);
   const uint end = list_begin + min(pc.window_end, list_end - list_begin);

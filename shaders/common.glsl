@@ -16,8 +16,9 @@
 #define HS_SORT_ITEMS 16u
 #define HS_SORT_BLOCK (256u * HS_SORT_ITEMS)
 
-// The semantic pixel set (src/raster/semantic_pixels.h, the same hash): pixel index y W + x is
-// in it when mix32(key ^ index) < threshold; threshold 0 stands for every pixel.
+// The semantic pixel set (src/raster/semantic_pixels.h, the same hash), made of whole tiles:
+// tile (y / 16) tiles_x + x / 16 is in it when mix32(key ^ tile) < threshold; threshold 0
+// stands for every pixel.
 uint hs_mix32(uint x) {
   x ^= x >> 16;
   x *= 0x7feb352du;
@@ -26,8 +27,8 @@ uint hs_mix32(uint x) {
   x ^= x >> 16;
   return x;
 }
-bool hs_semantic_pixel(uint key, uint threshold, uint pixel) {
-  return threshold == 0u || hs_mix32(key ^ pixel) < threshold;
+bool hs_semantic_tile(uint key, uint threshold, uint tile) {
+  return threshold == 0u || hs_mix32(key ^ tile) < threshold;
 }
 
 #endif

@@ -11,12 +11,13 @@ layout(std430, binding = 0) readonly buffer Targets { int targets[]; };
 layout(std430, binding = 1) writeonly buffer Sampled { int sampled[]; };
 
 layout(push_constant) uniform Push {
-  uint pixels;
+  uint pixels, width, tiles_x;
   uint semantic_key, semantic_threshold;  // the semantic pixel set (common.glsl)
 } pc;
 
 void main() {
   const uint p = hs_global_index();
   if (p >= pc.pixels) return;
-  sampled[p] = hs_semantic_pixel(pc.semantic_key, pc.semantic_threshold, p) ? targets[p] : -1;
+  const uint tile = (p / pc.width) / HS_TILE_SIZE * pc.tiles_x + (p % pc.width) / HS_TILE_SIZE;
+  sampled[p] = hs_semantic_tile(pc.semantic_key, pc.semantic_threshold, tile) ? targets[p] : -1;
 }

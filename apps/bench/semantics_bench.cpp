@@ -47,10 +47,14 @@ int run_semantics_bench(int argc, char** argv) {
   args.option("--modes", "LIST", "comma-separated modes to time, of none, flat and hier", "none,flat,hier");
   args.option("--semantic-pixels", "N",
               "semantic loss pixels per iteration (mapping.semantic_pixels; -1: the config's)", "-1");
+  args.option("--semantic-every", "N",
+              "the semantic loss on every N-th mapping iteration (mapping.semantic_every; 0: the config's)", "0");
   args.parse(argc, argv);
   const StepOptions o = read_step_options(args);
   const long long semantic_pixels = args.get_int("--semantic-pixels");
   if (semantic_pixels < -1 || semantic_pixels > (1 << 30)) args.fail("--semantic-pixels must be -1 or in 0..2^30");
+  const long long semantic_every = args.get_int("--semantic-every");
+  if (semantic_every < 0 || semantic_every > 100000) args.fail("--semantic-every must be in 0..100000");
   const int W = o.width, H = o.height, iterations = o.iterations, repeat = o.repeat;
 
   try {
@@ -59,6 +63,7 @@ int run_semantics_bench(int argc, char** argv) {
     SlamConfig config = load_slam_config(o.config);
     config.mapping.first_frame_iterations = iterations;
     if (semantic_pixels >= 0) config.mapping.semantic_pixels = int(semantic_pixels);
+    if (semantic_every > 0) config.mapping.semantic_every = int(semantic_every);
 
     SynthOptions so;
     so.width = W, so.height = H, so.frames = 30, so.seed = o.seed;
@@ -97,10 +102,10 @@ int run_semantics_bench(int argc, char** argv) {
     for (const std::string& mode : modes) {
       const ModeTimes& t = times[mode];
       std::printf("{\"mode\": \"%s\", \"semantic_dims\": %d, \"classes\": %zu, \"gaussians\": %zu, "
-                  "\"pixels\": %d, \"semantic_pixels\": %d, \"mapping_ms_per_iter\": %.2f, "
+                  "\"pixels\": %d, \"semantic_pixels\": %d, \"semantic_every\": %d, \"mapping_ms_per_iter\": %.2f, "
                   "\"tracking_ms_per_iter\": %.2f, \"semantic_bytes\": %zu, \"threads\": %d, \"repeat\": %d}\n",
                   mode.c_str(), t.dims, tree.classes().size(), t.gaussians, W * H, config.mapping.semantic_pixels,
-                  cli::median(t.mapping_ms), cli::median(t.tracking_ms), t.semantic_bytes,
+                  config.mapping.semantic_every,                  cli::median(t.mapping_ms), cli::median(t.tracking_ms), t.semantic_bytes,
                   omp_get_max_threads(), repeat);
     }
     const auto med = [&](const std::string& m, bool mapping) {

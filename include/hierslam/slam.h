@@ -44,6 +44,10 @@ struct MappingConfig {
   /// each iteration (the rest of the view gets no semantic loss and no semantic gradient);
   /// 0: every pixel. Colour and depth always use every pixel.
   int semantic_pixels = 0;
+  /// The semantic loss on every n-th iteration of a mapping step (iterations 0, n, 2n, ...);
+  /// the others render and optimise colour and depth alone (no semantic channels, no step of
+  /// the embeddings or of F), at the cost of a mapping iteration without semantics. 1: every one.
+  int semantic_every = 1;
   // Densification before each mapping step: a Gaussian per pixel with valid depth where the
   // silhouette is below densify_silhouette, or where the render lies behind the observation
   // by more than densify_depth_factor x the median depth error.

@@ -18,10 +18,11 @@ ImageU8 sampled_pixel_mask(int width, int height, int pixels, uint64_t seed, int
 
 HierarchicalSemanticTerm::HierarchicalSemanticTerm(SemanticTrainer& trainer,
                                                    const std::vector<const ImageI32*>& labels, double weight,
-                                                   int pixels, uint64_t seed)
-    : trainer_(trainer), labels_(labels), weight_(weight), pixels_(pixels), seed_(seed),
+                                                   int pixels, uint64_t seed, int every)
+    : trainer_(trainer), labels_(labels), weight_(weight), pixels_(pixels), seed_(seed), every_(every),
       tables_(SemanticLossTables::of(trainer.tree())) {
   if (pixels < 0) throw Error("semantic term: semantic_pixels must be >= 0, got " + std::to_string(pixels));
+  if (every < 1) throw Error("semantic term: semantic_every must be >= 1, got " + std::to_string(every));
 }
 
 bool HierarchicalSemanticTerm::applies_to(int view) const {

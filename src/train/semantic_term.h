@@ -44,6 +44,12 @@ class SemanticTerm {
     (void)iteration;
     return {};
   }
+  /// Whether iteration `iteration` has the term at all (every one by default). In the others
+  /// the optimizer renders no semantic channels and steps neither the embeddings nor F.
+  virtual bool active(int iteration) const {
+    (void)iteration;
+    return true;
+  }
   /// The tree form, when the term is the hierarchical loss of a tree (null otherwise: an
   /// optimizer then uses the host form).
   virtual TreeLossForm* tree_form() { return nullptr; }
@@ -75,15 +81,17 @@ ImageU8 sampled_pixel_mask(int width, int height, int pixels, uint64_t seed, int
 /// (label images of class ids, one per view in add_view order; empty = no term on that view),
 /// scaled by the mapping's semantic `weight`. `trainer` and `labels` must outlive it.
 /// With `pixels` > 0 the loss of an iteration counts only sampled_pixel_mask(..., pixels, seed,
-/// iteration)'s pixels (pixel_sample(iteration)).
+/// iteration)'s pixels (pixel_sample(iteration)); with `every` > 1 only iterations 0, every,
+/// 2 every, ... have the term (active()).
 class HierarchicalSemanticTerm final : public SemanticTerm, public TreeLossForm {
  public:
   HierarchicalSemanticTerm(SemanticTrainer& trainer, const std::vector<const ImageI32*>& labels, double weight,
-                           int pixels = 0, uint64_t seed = 0);
+                           int pixels = 0, uint64_t seed = 0, int every = 1);
 
   bool applies_to(int view) const override;
   double host_loss(int iteration, int view, const ImageF& rendered, ImageF* grad) override;
   SemanticPixelSample pixel_sample(int iteration) const override { return {pixels_, seed_, iteration}; }
+  bool active(int iteration) const override { return iteration % every_ == 0; }
   TreeLossForm* tree_form() override { return this; }
 
   const SemanticLossTables& tables() const override { return tables_; }
@@ -98,6 +106,7 @@ class HierarchicalSemanticTerm final : public SemanticTerm, public TreeLossForm 
   double weight_;
   int pixels_;     // semantic pixels per iteration; 0: every pixel
   uint64_t seed_;  // of the pixel sets
+  int every_;      // the term on every every_-th iteration
   SemanticLossTables tables_;
 };
 

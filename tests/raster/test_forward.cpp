@@ -282,17 +282,24 @@ TEST(CpuForward, SemanticsOnSampledPixelsOnlyInEveryCompiledVariant) {
   }
 }
 
-TEST(CpuForward, SemanticPixelSetDrawsAboutTheCountAsked) {
-  const auto every = raster::SemanticPixelSet::of({0, 1, 0}, 100, 80);
+TEST(CpuForward, SemanticPixelSetDrawsAboutTheCountAskedInWholeTiles) {
+  const int W = 630, H = 470;  // 40 x 30 tiles, the last column and row partial
+  const auto every = raster::SemanticPixelSet::of({0, 1, 0}, W, H);
   EXPECT_TRUE(every.every_pixel());
-  EXPECT_TRUE(raster::SemanticPixelSet::of({8000, 1, 0}, 100, 80).every_pixel());  // covers the view
-  const auto a = raster::SemanticPixelSet::of({800, 1, 0}, 100, 80);
-  const auto b = raster::SemanticPixelSet::of({800, 1, 1}, 100, 80);  // the next iteration
+  EXPECT_TRUE(raster::SemanticPixelSet::of({W * H, 1, 0}, W, H).every_pixel());  // covers the view
+  const int n = W * H / 10;
+  const auto a = raster::SemanticPixelSet::of({n, 1, 0}, W, H);
+  const auto b = raster::SemanticPixelSet::of({n, 1, 1}, W, H);  // the next iteration
   size_t in_a = 0, in_both = 0;
-  for (uint32_t p = 0; p < 8000; ++p) {
+  for (uint32_t p = 0; p < uint32_t(W * H); ++p) {
     in_a += a.contains(p);
     in_both += a.contains(p) && b.contains(p);
+    // A pixel is in the set with its whole tile.
+    const uint32_t x = p % W, y = p / W;
+    ASSERT_EQ(a.contains(p), a.contains_tile(y / 16 * 40 + x / 16)) << "pixel " << p;
   }
-  EXPECT_NEAR(double(in_a), 800.0, 120.0);
-  EXPECT_LT(in_both, size_t(200)) << "consecutive iterations should draw nearly independent sets";
+  // Binomial(1200 tiles, 0.1): standard deviation 10.4 tiles, 2660 pixels; 5 sigma.
+  EXPECT_NEAR(double(in_a), double(n), 13300.0);
+  // Independent sets share about 1 % of the pixels (2960); the same set would share 10 %.
+  EXPECT_LT(in_both, size_t(9000)) << "consecutive iterations should draw nearly independent sets";
 }

@@ -5,6 +5,7 @@
 #include <hierslam/rasterizer.h>
 #include <hierslam/se3.h>
 
+#include "mixed_tile_sample.h"
 #include "random_scene.h"
 
 using namespace hierslam;
@@ -160,12 +161,12 @@ TEST_P(CpuGradients, MatchFiniteDifferences) {
 }
 
 TEST(CpuGradients, SemanticsOnSampledPixelsMatchFiniteDifferences) {
-  // RasterSettings::semantic_pixels: the semantic channels rendered at about a third of the
-  // pixels; the loss reads every channel, so its semantic part counts those pixels alone.
+  // RasterSettings::semantic_pixels: the semantic channels rendered on about half of the
+  // tiles; the loss reads every channel, so its semantic part counts those pixels alone.
   for (unsigned seed : {33u, 34u}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     RandomScene s = make_random_scene(seed, 40, 36, 28, 3);
-    const auto set = raster::SemanticPixelSet::of({36 * 28 / 3, seed, 5}, 36, 28);
+    const auto set = raster::SemanticPixelSet::of(hierslam::testing::mixed_tile_sample(36, 28, seed), 36, 28);
     check_parameters(s, Channel::Semantics, seed + 100, set);
     check_parameters(s, Channel::All, seed + 200, set);
   }
@@ -182,11 +183,12 @@ namespace {
 
 // The engine runs the float instantiation: it must agree with the double one checked above,
 // in each instruction-set variant of the blends this processor runs, with the semantic
-// channels on every pixel or on about `semantic_pixels` of them.
-void expect_float_matches_double(unsigned seed, int D, int semantic_pixels) {
+// channels on every pixel or (`sampled`) on about half of the tiles.
+void expect_float_matches_double(unsigned seed, int D, bool sampled) {
   const RandomScene ds = make_random_scene(seed, 600, 80, 60, D);
   const FloatScene fs(ds);
-  const auto set = raster::SemanticPixelSet::of({semantic_pixels, seed, 3}, 80, 60);
+  const auto set = raster::SemanticPixelSet::of(
+      sampled ? hierslam::testing::mixed_tile_sample(80, 60, seed) : SemanticPixelSample{}, 80, 60);
   const LossWeights w = make_weights(ds, Channel::All, 7);
   const auto gd = analytic(ds, w, set);
 
@@ -227,13 +229,13 @@ void expect_float_matches_double(unsigned seed, int D, int semantic_pixels) {
 
 }  // namespace
 
-TEST(CpuGradients, FloatPathMatchesDoubleInEveryCompiledVariant) { expect_float_matches_double(41, 4, 0); }
+TEST(CpuGradients, FloatPathMatchesDoubleInEveryCompiledVariant) { expect_float_matches_double(41, 4, false); }
 
 TEST(CpuGradients, FloatPathMatchesDoubleOnSampledSemanticPixels) {
-  // The sampled path of the float blends (semantics blended after the row loop, from its hits),
-  // with one and with two blocks of 16 channels.
-  expect_float_matches_double(42, 4, 1000);
-  expect_float_matches_double(43, 20, 600);
+  // The sampled path of the float blends (the set's tiles blended with semantics, the others
+  // without), with one and with two blocks of 16 channels.
+  expect_float_matches_double(42, 4, true);
+  expect_float_matches_double(43, 20, true);
 }
 
 TEST(CpuGradients, DeterministicAcrossThreads) {

@@ -26,6 +26,7 @@
 #include <hierslam/rasterizer.h>
 
 #include "raster/raster_state.h"
+#include "mixed_tile_sample.h"
 #include "random_scene.h"
 
 using namespace hierslam;
@@ -339,7 +340,7 @@ TEST(VulkanGradients, MatchCpuOnSampledSemanticPixelsInEveryMode) {
   size_t pixels = 0;
   const size_t flips = check_scene(*vk, {1, 300, 53, 37, 5, kFine},
                                    {Mode::Atomic, Mode::Cas, Mode::Deterministic, Mode::Passes}, pixels,
-                                   {53 * 37 / 4, 11, 2});
+                                   hierslam::testing::mixed_tile_sample(53, 37, 11));
   EXPECT_LT(double(flips), 1e-3 * double(pixels) + 1);
 }
 

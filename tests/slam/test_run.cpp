@@ -141,8 +141,12 @@ TEST(SlamConfigFile, UnknownKeysAndBadValuesNameTheKey) {
   EXPECT_NE(message(write("d.json", R"({"tracking": {"optimizer": "sgd"}})")).find("adam, ceres"), std::string::npos);
   EXPECT_NE(message(write("e.json", R"({"tracking": )")).find("not valid JSON"), std::string::npos);
   EXPECT_NE(message((dir / "missing.json").string()).find("cannot open"), std::string::npos);
-  const SlamConfig ok = load_slam_config(write("f.json", R"({"mapping": {"iterations": 7}, "run": {"seed": 3}})"));
+  EXPECT_NE(message(write("g.json", R"({"mapping": {"semantic_every": 0}})")).find("mapping.semantic_every"),
+            std::string::npos);
+  const SlamConfig ok = load_slam_config(
+      write("f.json", R"({"mapping": {"iterations": 7, "semantic_every": 3}, "run": {"seed": 3}})"));
   EXPECT_EQ(ok.mapping.iterations, 7);
+  EXPECT_EQ(ok.mapping.semantic_every, 3);
   EXPECT_EQ(ok.seed, 3u);
   EXPECT_EQ(ok.tracking.iterations, 40);  // default kept
   // Every shipped SLAM config loads (configs/*.json; configs/suites/ holds hierslam-suite's files,

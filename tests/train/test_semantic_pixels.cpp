@@ -10,6 +10,7 @@
 #include <random>
 
 #include "losses/finite_difference.h"
+#include "raster/mixed_tile_sample.h"
 #include "semantics/semantic_loss_kernel.h"
 #include "semantics/small_trees.h"
 #include "train/semantic_term.h"
@@ -37,26 +38,26 @@ ImageI32 random_labels(const ClassTree& tree, int w, int h, unsigned seed) {
 }  // namespace
 
 TEST(SemanticPixels, SetsHaveAboutTheCountAndChangeEachIteration) {
-  const int W = 200, H = 150, n = 3000;  // 10 % of 30000 pixels
+  const int W = 640, H = 480, n = W * H / 10;  // 10 % of 40 x 30 tiles of 16 x 16 pixels
   const ImageU8 a = train::sampled_pixel_mask(W, H, n, 42, 0);
   const ImageU8 b = train::sampled_pixel_mask(W, H, n, 42, 1);
   const ImageU8 c = train::sampled_pixel_mask(W, H, n, 43, 0);
-  // Binomial(30000, 0.1): standard deviation 52; 5 sigma either side.
+  // Whole tiles, Binomial(1200, 0.1): standard deviation 10.4 tiles (2660 pixels); 5 sigma.
   for (const ImageU8* m : {&a, &b, &c}) {
-    EXPECT_NEAR(double(ones(*m)), double(n), 260.0);
+    EXPECT_NEAR(double(ones(*m)), double(n), 13300.0);
   }
   EXPECT_EQ(train::sampled_pixel_mask(W, H, n, 42, 0).data, a.data);  // a function of its inputs
   size_t both = 0;
   for (size_t p = 0; p < a.data.size(); ++p) both += a.data[p] && b.data[p];
-  // Independent sets overlap in about 10 % of 3000 = 300 pixels; the same set would in 3000.
-  EXPECT_LT(both, 500u);
+  // Independent sets overlap in about 10 % of n = 3070 pixels; the same set would in n.
+  EXPECT_LT(both, 9000u);
   EXPECT_NE(a.data, c.data);
-  // Spread over the image: every 50-row band holds about a third of the set.
+  // Spread over the image: every 160-row band (400 tiles) holds about a third of the set.
   for (int band = 0; band < 3; ++band) {
     size_t k = 0;
-    for (int y = band * 50; y < band * 50 + 50; ++y)
+    for (int y = band * 160; y < band * 160 + 160; ++y)
       for (int x = 0; x < W; ++x) k += a.at(x, y) != 0;
-    EXPECT_NEAR(double(k), n / 3.0, 200.0);
+    EXPECT_NEAR(double(k), n / 3.0, 8000.0);  // 5 sigma of Binomial(400, 0.1) tiles
   }
   // 0 and a count that covers the view take every pixel.
   EXPECT_EQ(ones(train::sampled_pixel_mask(W, H, 0, 42, 0)), size_t(W * H));
@@ -65,16 +66,19 @@ TEST(SemanticPixels, SetsHaveAboutTheCountAndChangeEachIteration) {
 
 TEST(SemanticPixels, SampledTermIsTheMaskedLossWithItsGradient) {
   const ClassTree tree = small_tree();
-  const int W = 12, H = 10, D = tree.dims(), pixels = 30;
+  const int W = 40, H = 20, D = tree.dims();  // 3 x 2 tiles, the last column and row partial
   const ImageF sem = random_semantics(W, H, D, 3);
   const ImageI32 labels = random_labels(tree, W, H, 4);
   SemanticTrainer::Settings settings;
   settings.mapping_iterations = 100;
-  const uint64_t seed = 7;
-  const int iteration = 2;  // the schedule's first part: the inter-level loss only, F untouched
+  // About half of the tiles, in the schedule's first part (the inter-level loss only, F untouched).
+  const SemanticPixelSample mixed = hierslam::testing::mixed_tile_sample(W, H, 7);
+  const int pixels = mixed.pixels, iteration = mixed.iteration;
+  const uint64_t seed = mixed.seed;
+  ASSERT_LT(iteration, semantic_switch_iteration(settings.mapping_iterations));
   const ImageU8 mask = train::sampled_pixel_mask(W, H, pixels, seed, iteration);
-  ASSERT_GT(ones(mask), 10u);
-  ASSERT_LT(ones(mask), size_t(W * H) / 2);
+  ASSERT_GT(ones(mask), 0u);
+  ASSERT_LT(ones(mask), size_t(W * H));
 
   SemanticTrainer sampled_trainer(tree, settings), masked_trainer(tree, settings);
   const std::vector<const ImageI32*> views = {&labels};

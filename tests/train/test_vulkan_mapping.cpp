@@ -403,8 +403,9 @@ namespace {
 // optimizer computes the loss on the device from its tree form (targets up once, F's
 // parameters up and its gradient down each iteration) and the trainer steps F. Same map, same
 // F after the step. `semantic_pixels` > 0: the loss of each iteration on a random pixel set,
-// drawn by both (on the device: its targets by a kernel, its count on the host).
-void expect_device_semantic_step_matches_host(Rasterizer& vulkan, int semantic_pixels) {
+// drawn by both (on the device: its targets by a kernel, its count on the host); `every` > 1:
+// the loss on every every-th iteration alone (mapping.semantic_every).
+void expect_device_semantic_step_matches_host(Rasterizer& vulkan, int semantic_pixels, int every = 1) {
   const ClassTree tree = ClassTree::load(std::string(HIERSLAM_SOURCE_DIR) + "/data/trees/replica.json");
   const SynthScene scene = hierslam::testing::small_scene(48, 40, 3);  // Replica's classes
   std::vector<slam::WindowView> window;
@@ -417,6 +418,7 @@ void expect_device_semantic_step_matches_host(Rasterizer& vulkan, int semantic_p
   mc.iterations = 8;  // the cross term switches on at round(14 / 60 x 8) = 2
   mc.prune_iterations = {0, 4};
   mc.semantic_pixels = semantic_pixels;
+  mc.semantic_every = every;
   SemanticTrainer::Settings ts;
   ts.mapping_iterations = mc.iterations;
 
@@ -456,3 +458,47 @@ TEST_F(VulkanMapping, SemanticLossOnSampledPixelsOnTheDeviceMatchesTheHostTraine
   expect_device_semantic_step_matches_host(*raster_, 48 * 40 / 4);
 }
 
+TEST_F(VulkanMapping, SemanticLossOnEveryOtherIterationOnTheDeviceMatchesTheHostTrainer) {
+  expect_device_semantic_step_matches_host(*raster_, 48 * 40 / 2, 2);
+}
+
+// mapping.semantic_every on the host loop: the iterations between the semantic ones render no
+// semantic channels and leave the embeddings and F as they were, while colour and depth train.
+TEST(HostMapping, SemanticEveryStepsTheEmbeddingsOnlyOnItsIterations) {
+  const ClassTree tree = ClassTree::load(std::string(HIERSLAM_SOURCE_DIR) + "/data/trees/replica.json");
+  const SynthScene scene = hierslam::testing::small_scene(48, 40, 3);
+  std::vector<slam::WindowView> window;
+  for (int i = 0; i < 2; ++i) {
+    const Frame f = scene.frame(size_t(i));
+    window.push_back({f.color, f.depth, Camera{f.intrinsics, se3_inverse(*f.gt_camera_to_world)}, f.labels});
+  }
+  const GaussianMap start = map_to_optimise(scene, tree.dims());
+  SemanticTrainer::Settings ts;
+  ts.mapping_iterations = 8;  // one schedule for every run below
+  auto raster = make_cpu_rasterizer();
+  struct Result {
+    GaussianMap map;
+    std::vector<float> head;
+  };
+  const auto run = [&](int iterations, int every) {
+    MappingConfig mc;
+    mc.iterations = iterations;
+    mc.prune_iterations = {0};
+    mc.semantic_every = every;
+    Result r{start, {}};
+    SemanticTrainer trainer(tree, ts);
+    slam::optimize_map(r.map, window, *raster, mc, 2.0, 7, 0, &trainer);
+    r.head = trainer.head().parameters();
+    return r;
+  };
+  const Result one = run(1, 1), two = run(2, 2), three = run(3, 2);
+  const size_t N = one.map.size(), D = size_t(tree.dims());
+  ASSERT_EQ(two.map.size(), N);
+  const auto values = [](const float* p, size_t n) { return std::vector<float>(p, p + n); };
+  // Iteration 1 of `two` has no semantic term: its embeddings are those of one iteration.
+  EXPECT_EQ(values(two.map.semantics(), D * N), values(one.map.semantics(), D * N));
+  EXPECT_EQ(two.head, one.head);
+  EXPECT_NE(values(two.map.means(), 3 * N), values(one.map.means(), 3 * N)) << "colour and depth trained on";
+  // Iteration 2 of `three` has it again.
+  EXPECT_NE(values(three.map.semantics(), D * N), values(one.map.semantics(), D * N));
+}

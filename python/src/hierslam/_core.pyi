@@ -322,6 +322,7 @@ class MappingConfig:
     keyframe_every: int
     keyframe_memory_mb: float
     semantic_pixels: int
+    semantic_every: int
     window: int
     overlap_pixels: int
     overlap_border: int

@@ -24,8 +24,7 @@ void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const Ti
                     const CameraParams<S>& cam, bool semantics_rendered,
                     const raster::SemanticPixelSet& semantic_pixels, const Image<S>& final_T,
                     const Image<int32_t>& last_index, const GradImages<S>& grad,
-                    std::vector<S>& records, int threads, SampledSemanticRecords* sampled) {
-  if (sampled) sampled->used = false;  // the records hold every channel
+                    std::vector<S>& records, int threads) {
   const int W = cam.width, H = cam.height, tiles_x = cam.tiles_x();
   const int tiles = tiles_x * cam.tiles_y();
   const int D = semantics_rendered ? g.semantic_dims : 0;
@@ -132,7 +131,6 @@ void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const Ti
 template void blend_backward<double>(const GaussianView<double>&, const Projected<double>&,
                                      const TileBins&, const CameraParams<double>&, bool,
                                      const raster::SemanticPixelSet&, const Image<double>&, const Image<int32_t>&,
-                                     const GradImages<double>&, std::vector<double>&, int,
-                                     SampledSemanticRecords*);
+                                     const GradImages<double>&, std::vector<double>&, int);
 
 }  // namespace hierslam::cpu

@@ -22,8 +22,6 @@
 #include <immintrin.h>
 #endif
 
-#include <hierslam/error.h>
-
 #include "raster/cpu/pipeline.h"
 
 namespace hierslam::cpu::HS_SIMD_NAMESPACE {
@@ -338,150 +336,32 @@ __attribute__((always_inline)) inline StripRange box_strips(const int32_t* box, 
 }
 
 // ---- semantics on a sampled pixel set (RasterSettings::semantic_pixels) ----------------------
-// A few percent of the pixels carry semantic channels. Blending them inside the row loop, as the
-// dense path does, cost 1.8-2x a blend without semantics here: the embedding's cache misses and
-// the registers its code takes from the row state, paid on every key, for the few that touch a
-// sampled pixel. Instead the row loop (with no semantics in it) notes each strip row where a
-// sampled pixel takes part, a "hit", and the tile's hits are blended afterwards, in key order
-// (the order of the sums stays the dense path's), with the embeddings fetched ahead.
+// The set is made of whole tiles (raster/semantic_pixels.h): the tiles in it are blended with
+// their semantic channels, as in a full semantic render, the others as if the map had none.
 
-/// Per tile row r and strip s, bit i set where pixel (strip lane i, row r) of the tile at
-/// (tx0, ty0) is in the semantic pixel set; pixels outside the image are not.
-inline void semantic_lane_bits(const raster::SemanticPixelSet& set, int tx0, int ty0, int W, int H,
-                               uint32_t (&bits)[16][kStrips]) {
-  for (int r = 0; r < 16; ++r)
-    for (int s = 0; s < kStrips; ++s) {
-      uint32_t b = 0;
-      const int py = ty0 + r;
-      for (int lane = 0; lane < kRegisterLanes; ++lane) {
-        const int px = tx0 + s * kRegisterLanes + lane;
-        if (px < W && py < H && set.contains(uint32_t(py * W + px))) b |= 1u << lane;
-      }
-      bits[r][s] = b;
-    }
-}
-
-/// Forward: Gaussian gi blended with weights w at the sampled lanes `bits` of strip row (r, s).
-struct ForwardHit {
-  rf w;
-  uint32_t gi, bits;
-  int r, s;
+/// The tiles of a set (`in`) and the others (`out`), each in tile order.
+struct TileSplit {
+  std::vector<int32_t> in, out;
 };
-template <class T>
-using HitList = std::vector<T, Aligned64<T>>;
-/// How many hits ahead the embeddings are fetched: each hit's work is short, and an embedding
-/// is a random place of a large array (a cache and TLB miss), so the fetch must start early.
-constexpr size_t kAhead = 32;
-
-/// The embedding (D values) of hit e's Gaussian into SB padded blocks, and the fetch of the one
-/// kAhead hits on.
-template <int kSB, class Hit>
-__attribute__((always_inline)) inline void load_hit_embedding(const GaussianView<float>& g, const HitList<Hit>& hits,
-                                                              size_t e, int D, int SB, vf* h_blocks) {
-  const size_t stride = size_t(g.semantic_dims);
-  if (e + kAhead < hits.size()) prefetch_lines(g.semantics + stride * hits[e + kAhead].gi, D);
-  const size_t at = stride * hits[e].gi;
-  load_padded<kSB>(g.semantics + at, stride * g.count - at, D, SB, h_blocks);
+inline TileSplit split_tiles(const raster::SemanticPixelSet& set, int tiles) {
+  TileSplit split;
+  for (int t = 0; t < tiles; ++t) (set.contains_tile(uint32_t(t)) ? split.in : split.out).push_back(t);
+  return split;
 }
 
-/// H += h w for the tile's hits, in order, into `sem` ([tile pixel][SB blocks]).
-template <int kSB>
-inline void blend_forward_hits(const GaussianView<float>& g, const HitList<ForwardHit>& hits, int D, int SB,
-                               vf* sem, vf* h_blocks) {
-  for (size_t e = 0; e < hits.size(); ++e) {
-    load_hit_embedding<kSB>(g, hits, e, D, SB, h_blocks);
-    const ForwardHit& hit = hits[e];
-    for (uint32_t bits = hit.bits; bits; bits &= bits - 1) {
-      const int lane = __builtin_ctz(bits);
-      const float wi = hit.w[lane];
-      vf* acc = &sem[size_t(hit.r * 16 + hit.s * kRegisterLanes + lane) * SB];
-      add_scaled_blocks(acc, h_blocks, wi, SB);
-    }
-  }
-}
-
-/// Backward: what the semantic part of one strip row's adjoint needs, noted by the row loop
-/// (which has done the rest): T_i, 1 / (1 - a), w = a T_i, G and a where the alpha passes a
-/// gradient (0 where clamped), dx per lane, and the key's dy and record slot.
-struct BackwardHit {
-  rf w, T_i, inv_one_minus_alpha, G, alpha, dx;
-  uint32_t gi, slot, bits;
-  int r, s;
-  float dy;
-};
-
-/// The semantic part of the adjoint, the tile's hits in their (back to front) order, with
-/// P_sem the suffix sums sum_{j > i} w_j q_j of the semantic q_i = dL/dH . h_i per pixel:
-///   dL/da_i (semantic part) = T_i q_i - P_sem / (1 - a_i),   dL/dh_i += w_i dL/dH,
-/// then through a = o G, G = exp(-power) to the opacity, 2D mean and conic, as in the row loop.
-/// Adds into the hits' records (the row loop wrote their first kRecordSemantics values) and
-/// writes their semantic values, flagging their slots in `has_semantics` (a key's hits are
-/// consecutive: its first hit writes, the others add).
-template <int kSB>
-inline void blend_backward_hits(const GaussianView<float>& g, const Projected<float>& proj,
-                                const HitList<BackwardHit>& hits, int DS, int SB, const vf* dl_sem,
-                                float* P_sem, int RW, std::vector<float>& records, vf* h_blocks, vf* acc_h,
-                                uint8_t* has_semantics) {
-  for (size_t e = 0; e < hits.size(); ++e) {
-    load_hit_embedding<kSB>(g, hits, e, DS, SB, h_blocks);
-    const BackwardHit& hit = hits[e];
-    for (int b = 0; b < SB; ++b) acc_h[b] = splat(0.f);
-    const float A = proj.conic[3 * hit.gi], B = proj.conic[3 * hit.gi + 1], C = proj.conic[3 * hit.gi + 2];
-    const float dy = hit.dy;
-    float d_opacity = 0, d_mx = 0, d_my = 0, d_A = 0, d_B = 0, d_C = 0;
-    for (uint32_t bits = hit.bits; bits; bits &= bits - 1) {
-      const int lane = __builtin_ctz(bits);
-      const int p = hit.r * 16 + hit.s * kRegisterLanes + lane;
-      const vf* dl = &dl_sem[size_t(p) * SB];
-      const float wi = hit.w[lane];
-      vf dot = dl[0] * h_blocks[0];
-      for (int b = 1; b < SB; ++b) dot += dl[b] * h_blocks[b];
-      add_scaled_blocks(acc_h, dl, wi, SB);
-      const float q = sum(dot);
-      const float dL_dalpha = hit.T_i[lane] * q - P_sem[p] * hit.inv_one_minus_alpha[lane];
-      P_sem[p] += wi * q;
-      d_opacity += dL_dalpha * hit.G[lane];
-      const float dL_dpower = -dL_dalpha * hit.alpha[lane];
-      const float dx = hit.dx[lane];
-      d_mx += dL_dpower * (A * dx + B * dy);
-      d_my += dL_dpower * (C * dy + B * dx);
-      d_A += dL_dpower * 0.5f * dx * dx;
-      d_B += dL_dpower * dx * dy;
-      d_C += dL_dpower * (0.5f * dy * dy);
-    }
-    float* rec = &records[size_t(hit.slot) * RW];
-    rec[kRecordOpacity] += d_opacity;
-    rec[kRecordMean2d + 0] += d_mx;
-    rec[kRecordMean2d + 1] += d_my;
-    rec[kRecordConic + 0] += d_A;
-    rec[kRecordConic + 1] += d_B;
-    rec[kRecordConic + 2] += d_C;
-    const float* acc = reinterpret_cast<const float*>(acc_h);
-    float* rs = rec + kRecordSemantics;
-    if (!has_semantics[hit.slot]) {
-      has_semantics[hit.slot] = 1;
-      std::memcpy(rs, acc, sizeof(float) * size_t(DS));
-      std::fill(rs + DS, rec + RW, 0.f);  // channels without a gradient
-    } else {
-      for (int d = 0; d < DS; ++d) rs[d] += acc[d];
-    }
-  }
-}
-
-/// The forward blend with the semantic block count fixed at compile time (kSB = 0: no
-/// semantics; kSB > 0: the embedding and its accumulation stay in registers) or not (-1);
-/// kSampled: semantics on a sampled pixel set, the row loop without them noting its hits for
-/// blend_forward_hits (kSB then sizes that function's blocks).
+/// The forward blend of the tiles in `tile_list` (every tile when null), with the semantic
+/// block count fixed at compile time (kSB = 0: no semantics; kSB > 0: the embedding and its
+/// accumulation stay in registers) or not (-1). Returns the pairs blended.
 // One function of ~130 lines on purpose: it is the innermost loop of every render, and its
 // row state (transmittance, accumulators, the staged key) must stay in vector registers across
 // the key loop; the per-key set-up is already helpers (key_gaussian, box_strips, key_terms).
-template <int kSB, bool kSampled = false>
-inline void blend_forward_impl(const GaussianView<float>& g, const Projected<float>& proj,
-                               const TileBins& bins, const CameraParams<float>& cam, int D,
-                               const raster::SemanticPixelSet& semantic_pixels,
-                               ForwardImages<float>& out, int threads) {
+template <int kSB>
+inline size_t blend_forward_impl(const GaussianView<float>& g, const Projected<float>& proj,
+                                 const TileBins& bins, const CameraParams<float>& cam, int D,
+                                 const std::vector<int32_t>* tile_list, ForwardImages<float>& out,
+                                 int threads) {
   const int W = cam.width, H = cam.height, tiles_x = cam.tiles_x();
-  const int tiles = tiles_x * cam.tiles_y();
+  const int tiles = tile_list ? int(tile_list->size()) : tiles_x * cam.tiles_y();
   const int SB = kSB >= 0 ? kSB : semantic_blocks(D);
   const size_t sem_values = size_t(g.semantic_dims) * g.count;
   size_t pairs = 0;
@@ -496,16 +376,13 @@ inline void blend_forward_impl(const GaussianView<float>& g, const Projected<flo
     vf_buffer h_dyn(kSB >= 0 ? 0 : SB);  // the Gaussian's embedding, padded
     vf h_fixed[kSB > 0 ? kSB : 1];
     vf* h_blocks = kSB >= 0 ? h_fixed : h_dyn.data();
-    uint32_t sampled[16][kStrips];  // kSampled: lane bits of the semantic pixel set
-    HitList<ForwardHit> hits;       // kSampled: the tile's hits
-    if constexpr (kSampled) hits.reserve(4096);
 
 #pragma omp for schedule(dynamic, 8)
-    for (int tile = 0; tile < tiles; ++tile) {
+    for (int ti = 0; ti < tiles; ++ti) {
+      const int tile = tile_list ? (*tile_list)[size_t(ti)] : ti;
       const int tx0 = (tile % tiles_x) * HS_TILE_SIZE, ty0 = (tile / tiles_x) * HS_TILE_SIZE;
       const int rows = std::min(HS_TILE_SIZE, H - ty0);
       rf px[kStrips];
-      if constexpr (kSampled) hits.clear();
       uint32_t live_rows[kStrips];  // per strip: rows not yet all done (rows <= 16)
       for (int s = 0; s < kStrips; ++s) {
         px[s] = strip_x(tx0, s);
@@ -518,14 +395,7 @@ inline void blend_forward_impl(const GaussianView<float>& g, const Projected<flo
           done[r][s] = outside_image;
         }
       }
-      if constexpr (kSB != 0 && !kSampled) std::fill(sem.begin(), sem.end(), splat(0.f));
-      if constexpr (kSampled) {  // only the set's pixels accumulate (and are written out)
-        semantic_lane_bits(semantic_pixels, tx0, ty0, W, H, sampled);
-        for (int r = 0; r < 16; ++r)
-          for (int s = 0; s < kStrips; ++s)
-            for (uint32_t bits = sampled[r][s]; bits; bits &= bits - 1)
-              std::fill_n(&sem[size_t(r * 16 + s * kRegisterLanes + __builtin_ctz(bits)) * SB], SB, splat(0.f));
-      }
+      if constexpr (kSB != 0) std::fill(sem.begin(), sem.end(), splat(0.f));
       const auto any_live = [&] {
         uint32_t live = 0;
         for (int s = 0; s < kStrips; ++s) live |= live_rows[s];
@@ -534,7 +404,7 @@ inline void blend_forward_impl(const GaussianView<float>& g, const Projected<flo
 
       const uint64_t begin = bins.tile_ranges[2 * tile], end = bins.tile_ranges[2 * tile + 1];
       for (uint64_t k = begin; k < end && any_live(); ++k) {
-        prefetch_key(g, proj, bins, k, end, kSB != 0 && !kSampled);
+        prefetch_key(g, proj, bins, k, end, kSB != 0);
         const uint32_t gi = bins.slot_owner[bins.slots[k]];
         const int32_t* box = &proj.pixel_box[4 * gi];
         // Strips outside the box, and rows outside it or already done, need no footprint.
@@ -549,7 +419,7 @@ inline void blend_forward_impl(const GaussianView<float>& g, const Projected<flo
         const KeyGaussian kg = key_gaussian(g, proj, gi);
         const float z = kg.z;
         const float* c = kg.c;
-        if constexpr (kSB != 0 && !kSampled) {
+        if constexpr (kSB != 0) {
           const size_t at = size_t(g.semantic_dims) * gi;
           load_padded<kSB>(g.semantics + at, sem_values - at, D, SB, h_blocks);
         }
@@ -576,16 +446,13 @@ inline void blend_forward_impl(const GaussianView<float>& g, const Projected<flo
             rgb[2][r][s] += c[2] * w;
             depth[r][s] += z * w;
             sil[r][s] += w;
-            if constexpr (kSB != 0 && !kSampled) {
+            if constexpr (kSB != 0) {
               for (uint32_t bits = register_bits(contributes); bits; bits &= bits - 1) {
                 const int lane = __builtin_ctz(bits);
                 const float wi = w[lane];
                 vf* acc = &sem[size_t(r * 16 + s * kRegisterLanes + lane) * SB];
                 add_scaled_blocks(acc, h_blocks, wi, SB);
               }
-            }
-            if constexpr (kSampled) {
-              if (const uint32_t bits = register_bits(contributes) & sampled[r][s]) hits.push_back({w, gi, bits, r, s});
             }
             T[r][s] = contributes ? next_T : T[r][s];
             last[r][s] = contributes ? position : last[r][s];
@@ -597,8 +464,6 @@ inline void blend_forward_impl(const GaussianView<float>& g, const Projected<flo
           }
         }
       }
-
-      if constexpr (kSampled) blend_forward_hits<kSB>(g, hits, D, SB, sem.data(), h_blocks);
 
       const int lanes = std::min(HS_TILE_SIZE, W - tx0);
       for (int r = 0; r < rows; ++r) {
@@ -612,12 +477,7 @@ inline void blend_forward_impl(const GaussianView<float>& g, const Projected<flo
           out.last_index.at(x, py) = last[r][s][lane];
           pairs += size_t(blended[r][s][lane]);
         }
-        if constexpr (kSampled) {  // the image is zero elsewhere (fresh)
-          for (int i = 0; i < lanes; ++i)
-            if (sampled[r][i / kRegisterLanes] >> (i % kRegisterLanes) & 1)
-              std::memcpy(&out.semantics.at(tx0 + i, py, 0), &sem[size_t(r * 16 + i) * SB], sizeof(float) * D);
-        }
-        if constexpr (kSB != 0 && !kSampled) {
+        if constexpr (kSB != 0) {
           // Pixel by pixel, left to right: a whole-block store may run into the next pixels
           // of this tile row (written after it), never past the row's last pixel.
           float* dst = &out.semantics.at(tx0, py, 0);
@@ -632,7 +492,22 @@ inline void blend_forward_impl(const GaussianView<float>& g, const Projected<flo
       }
     }
   }
-  out.pairs = pairs;
+  return pairs;
+}
+
+/// The forward blend of `tile_list` (null: every tile) with D semantic channels.
+inline size_t blend_forward_tiles(const GaussianView<float>& g, const Projected<float>& proj,
+                                  const TileBins& bins, const CameraParams<float>& cam, int D,
+                                  const std::vector<int32_t>* tile_list, ForwardImages<float>& out,
+                                  int threads) {
+  switch (semantic_blocks(D)) {
+    case 0: return blend_forward_impl<0>(g, proj, bins, cam, D, tile_list, out, threads);
+    case 1: return blend_forward_impl<1>(g, proj, bins, cam, D, tile_list, out, threads);
+    case 2: return blend_forward_impl<2>(g, proj, bins, cam, D, tile_list, out, threads);
+    case 3: return blend_forward_impl<3>(g, proj, bins, cam, D, tile_list, out, threads);
+    case 4: return blend_forward_impl<4>(g, proj, bins, cam, D, tile_list, out, threads);
+    default: return blend_forward_impl<-1>(g, proj, bins, cam, D, tile_list, out, threads);
+  }
 }
 
 inline void blend_forward_rows(const GaussianView<float>& g, const Projected<float>& proj,
@@ -640,24 +515,13 @@ inline void blend_forward_rows(const GaussianView<float>& g, const Projected<flo
                                bool render_semantics, const raster::SemanticPixelSet& semantic_pixels,
                                ForwardImages<float>& out, int threads) {
   const int D = render_semantics ? g.semantic_dims : 0;
-  const raster::SemanticPixelSet& sp = semantic_pixels;
-  if (D && !sp.every_pixel()) {
-    switch (semantic_blocks(D)) {
-      case 1: return blend_forward_impl<1, true>(g, proj, bins, cam, D, sp, out, threads);
-      case 2: return blend_forward_impl<2, true>(g, proj, bins, cam, D, sp, out, threads);
-      case 3: return blend_forward_impl<3, true>(g, proj, bins, cam, D, sp, out, threads);
-      case 4: return blend_forward_impl<4, true>(g, proj, bins, cam, D, sp, out, threads);
-      default: return blend_forward_impl<-1, true>(g, proj, bins, cam, D, sp, out, threads);
-    }
+  if (D && !semantic_pixels.every_pixel()) {  // the set's tiles with semantics, the others without
+    const TileSplit split = split_tiles(semantic_pixels, cam.tiles_x() * cam.tiles_y());
+    out.pairs = blend_forward_tiles(g, proj, bins, cam, D, &split.in, out, threads) +
+                blend_forward_tiles(g, proj, bins, cam, 0, &split.out, out, threads);
+    return;
   }
-  switch (semantic_blocks(D)) {
-    case 0: return blend_forward_impl<0>(g, proj, bins, cam, D, sp, out, threads);
-    case 1: return blend_forward_impl<1>(g, proj, bins, cam, D, sp, out, threads);
-    case 2: return blend_forward_impl<2>(g, proj, bins, cam, D, sp, out, threads);
-    case 3: return blend_forward_impl<3>(g, proj, bins, cam, D, sp, out, threads);
-    case 4: return blend_forward_impl<4>(g, proj, bins, cam, D, sp, out, threads);
-    default: return blend_forward_impl<-1>(g, proj, bins, cam, D, sp, out, threads);
-  }
+  out.pairs = blend_forward_tiles(g, proj, bins, cam, D, nullptr, out, threads);
 }
 
 /// Bit r set where position < last[r] (16 rows).
@@ -671,30 +535,22 @@ __attribute__((always_inline)) inline uint32_t rows_before(int32_t position, con
   return bits;
 }
 
-/// The backward blend; kSB and kSampled as in blend_forward_impl (here: blocks of the channels
-/// with a gradient).
+/// The backward blend of the tiles in `tile_list` (every tile when null); kSB as in
+/// blend_forward_impl (here: blocks of the channels with a gradient).
 // One function of ~200 lines on purpose: a split of its key loop into helpers for the
 // transmittance walk, the suffix sums and the adjoint was measured 5-20 % slower (the row
 // vectors spilled to memory between the calls), and this loop is half of a mapping iteration.
 // The adjoint's rules are written beside each step; vjp.h holds the per-Gaussian ones.
-template <int kSB, bool kSampled = false>
+template <int kSB>
 inline void blend_backward_impl(const GaussianView<float>& g, const Projected<float>& proj,
                                 const TileBins& bins, const CameraParams<float>& cam, int DS,
-                                const raster::SemanticPixelSet& semantic_pixels, const Image<float>& final_T,
+                                const std::vector<int32_t>* tile_list, const Image<float>& final_T,
                                 const Image<int32_t>& last_index, const GradImages<float>& grad, bool has_color, bool has_depth,
-                                bool has_sil, std::vector<float>& records, int threads,
-                                SampledSemanticRecords* sampled_records) {
+                                bool has_sil, std::vector<float>& records, int threads) {
   const int W = cam.width, H = cam.height, tiles_x = cam.tiles_x();
-  const int tiles = tiles_x * cam.tiles_y();
+  const int tiles = tile_list ? int(tile_list->size()) : tiles_x * cam.tiles_y();
   const int RW = record_width(g.semantic_dims);
-  // Values of a record the blend writes: sampled, the semantic ones only where flagged.
-  const int written = kSampled ? kRecordSemantics : RW;
   const size_t sem_values = size_t(g.semantic_dims) * g.count;
-  records.resize(bins.keys.size() * size_t(RW));
-  if constexpr (kSampled) {
-    sampled_records->used = true;
-    sampled_records->has_semantics.assign(bins.keys.size(), 0);
-  }
 
 #pragma omp parallel num_threads(threads)
   {
@@ -710,23 +566,18 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
     vf fixed[2 * (kSB > 0 ? kSB : 1)];
     vf* h_blocks = kSB >= 0 ? fixed : dyn.data();
     vf* acc_sem = h_blocks + SB;
-    uint32_t sampled[16][kStrips];  // kSampled: lane bits of the semantic pixel set
-    HitList<BackwardHit> hits;      // kSampled: the tile's hits, back to front
-    std::vector<float> P_sem(kSampled ? HS_TILE_PIXELS : 0);  // kSampled: per pixel
-    if constexpr (kSampled) hits.reserve(4096);
 
 #pragma omp for schedule(dynamic, 8)
-    for (int tile = 0; tile < tiles; ++tile) {
+    for (int ti = 0; ti < tiles; ++ti) {
+      const int tile = tile_list ? (*tile_list)[size_t(ti)] : ti;
       const uint64_t begin = bins.tile_ranges[2 * tile], end = bins.tile_ranges[2 * tile + 1];
       if (begin == end) continue;
-      if constexpr (kSampled) hits.clear();
       const int tx0 = (tile % tiles_x) * HS_TILE_SIZE, ty0 = (tile / tiles_x) * HS_TILE_SIZE;
       const int rows = std::min(HS_TILE_SIZE, H - ty0);
       const int lanes = std::min(HS_TILE_SIZE, W - tx0);
       rf px[kStrips];
       for (int s = 0; s < kStrips; ++s) px[s] = strip_x(tx0, s);
       int32_t tile_last = 0;
-      if constexpr (kSampled) semantic_lane_bits(semantic_pixels, tx0, ty0, W, H, sampled);
       for (int r = 0; r < 16; ++r) {
         for (int s = 0; s < kStrips; ++s) {
           T[r][s] = P[r][s] = dl_rgb[0][r][s] = dl_rgb[1][r][s] = dl_rgb[2][r][s] = dl_depth[r][s] =
@@ -736,7 +587,7 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
         }
         if (r >= rows) continue;
         const int py = ty0 + r;
-        if constexpr (kSB != 0 && !kSampled)
+        if constexpr (kSB != 0)
           for (int i = 0; i < 16; ++i)
             for (int b = 0; b < SB; ++b) dl_sem[size_t(r * 16 + i) * SB + b] = splat(0.f);
         for (int i = 0; i < lanes; ++i) {
@@ -748,17 +599,10 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
             for (int ch = 0; ch < 3; ++ch) dl_rgb[ch][r][s][lane] = grad.color->at(x, py, ch);
           if (has_depth) dl_depth[r][s][lane] = grad.depth->at(x, py);
           if (has_sil) dl_sil[r][s][lane] = grad.silhouette->at(x, py);
-          if constexpr (kSB != 0 && !kSampled) {
+          if constexpr (kSB != 0) {
             const float* src = &grad.semantics->at(x, py, 0);
             load_padded<kSB>(src, size_t(grad.semantics->data.data() + grad.semantics->data.size() - src),
                              DS, SB, &dl_sem[size_t(r * 16 + i) * SB]);
-          }
-          if constexpr (kSampled) {  // only the sampled pixels' gradient is ever read
-            if (sampled[r][s] >> lane & 1) {
-              const float* src = &grad.semantics->at(x, py, 0);
-              load_padded<kSB>(src, size_t(grad.semantics->data.data() + grad.semantics->data.size() - src),
-                               DS, SB, &dl_sem[size_t(r * 16 + i) * SB]);
-            }
           }
         }
         for (int s = 0; s < kStrips; ++s) tile_last = std::max(tile_last, row_last[s][r]);
@@ -768,7 +612,7 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
       const uint64_t live_end = begin + std::min<uint64_t>(end - begin, uint64_t(tile_last));
       for (uint64_t k = live_end; k < end; ++k) {
         float* rec = &records[size_t(bins.slots[k]) * RW];
-        std::fill(rec, rec + written, 0.f);
+        std::fill(rec, rec + RW, 0.f);
       }
 
       for (uint64_t k = live_end; k-- > begin;) {
@@ -781,7 +625,7 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
           __builtin_prefetch(&proj.opacity[ga]);
           __builtin_prefetch(&proj.p_cam[3 * ga + 2]);
           __builtin_prefetch(&g.colors[3 * ga]);
-          if constexpr (kSB != 0 && !kSampled) prefetch_lines(&g.semantics[size_t(g.semantic_dims) * ga], DS);
+          if constexpr (kSB != 0) prefetch_lines(&g.semantics[size_t(g.semantic_dims) * ga], DS);
         }
         const uint32_t slot = bins.slots[k];
         const uint32_t gi = bins.slot_owner[slot];
@@ -799,13 +643,13 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
           any_rows |= range[s].y0 <= range[s].y1;
         }
         if (!any_rows) {
-          std::fill(rec, rec + written, 0.f);
+          std::fill(rec, rec + RW, 0.f);
           continue;
         }
         const KeyGaussian kg = key_gaussian(g, proj, gi);
         const float v = kg.v, A = kg.A, B = kg.B, C = kg.C, z = kg.z;
         const float* c = kg.c;
-        if constexpr (kSB != 0 && !kSampled) {
+        if constexpr (kSB != 0) {
           const size_t at = size_t(g.semantic_dims) * gi;
           load_padded<kSB>(g.semantics + at, sem_values - at, DS, SB, h_blocks);
           for (int b = 0; b < SB; ++b) acc_sem[b] = splat(0.f);
@@ -832,12 +676,12 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
             const rf inv_one_minus_alpha = 1.f / (1.f - f.alpha);
             const rf T_i = ok ? T[r][s] * inv_one_minus_alpha : T[r][s];
             const rf w = ok ? f.alpha * T_i : rsplat(0.f);
-            const uint32_t ok_bits = kSB != 0 && !kSampled ? register_bits(ok) : 0;
+            const uint32_t ok_bits = kSB != 0 ? register_bits(ok) : 0;
 
             // q = sum_k dL/dO_k f_k; the semantic part is a dot product per pixel.
             rf q = dl_rgb[0][r][s] * c[0] + dl_rgb[1][r][s] * c[1] + dl_rgb[2][r][s] * c[2] +
                    dl_depth[r][s] * z + dl_sil[r][s];
-            if constexpr (kSB != 0 && !kSampled) {
+            if constexpr (kSB != 0) {
               alignas(64) float q_sem[kRegisterLanes] = {};
               for (uint32_t bits = ok_bits; bits; bits &= bits - 1) {
                 const int lane = __builtin_ctz(bits);
@@ -850,11 +694,6 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
               std::memcpy(&qs, q_sem, sizeof qs);
               q += qs;
             }
-            if constexpr (kSampled) {  // the semantic part: blend_backward_hits
-              if (const uint32_t bits = register_bits(ok) & sampled[r][s])
-                hits.push_back({w, T_i, inv_one_minus_alpha, f.clamped ? rsplat(0.f) : f.G,
-                                f.clamped ? rsplat(0.f) : f.alpha, f.dx, gi, slot, bits, r, s, v - float(py)});
-            }
             const rf dL_dalpha = ok ? T_i * q - P[r][s] * inv_one_minus_alpha : rsplat(0.f);
             P[r][s] += w * q;
             T[r][s] = T_i;
@@ -863,7 +702,7 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
             acc_g += w * dl_rgb[1][r][s];
             acc_b += w * dl_rgb[2][r][s];
             acc_z += w * dl_depth[r][s];
-            if constexpr (kSB != 0 && !kSampled) {
+            if constexpr (kSB != 0) {
               for (uint32_t bits = ok_bits; bits; bits &= bits - 1) {  // dL/dh += w dL/dH
                 const int lane = __builtin_ctz(bits);
                 const float wi = w[lane];
@@ -887,7 +726,7 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
 
         // Each slot is written exactly once.
         if (!touched) {
-          std::fill(rec, rec + written, 0.f);
+          std::fill(rec, rec + RW, 0.f);
           continue;
         }
         rec[kRecordMean2d + 0] = sum_register(acc_mx);
@@ -901,47 +740,25 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
         rec[kRecordColor + 2] = sum_register(acc_b);
         rec[kRecordDepth] = sum_register(acc_z);
         float* rs = rec + kRecordSemantics;
-        if constexpr (kSB != 0 && !kSampled) {
+        if constexpr (kSB != 0) {
           for (int b = 0; b + 1 < SB; ++b) std::memcpy(rs + 16 * b, &acc_sem[b], sizeof(vf));
           for (int d = 16 * (SB - 1); d < DS; ++d) rs[d] = acc_sem[SB - 1][d - 16 * (SB - 1)];
         }
-        // Sampled: the semantic values of the hit slots alone, by blend_backward_hits.
-        if constexpr (!kSampled) std::fill(rs + DS, rec + RW, 0.f);  // channels without a gradient
-      }
-      if constexpr (kSampled) {
-        std::fill(P_sem.begin(), P_sem.end(), 0.f);
-        blend_backward_hits<kSB>(g, proj, hits, DS, SB, dl_sem.data(), P_sem.data(), RW, records, h_blocks,
-                                 acc_sem, sampled_records->has_semantics.data());
+        std::fill(rs + DS, rec + RW, 0.f);  // channels without a gradient
       }
     }
   }
 }
 
-inline void blend_backward_rows(const GaussianView<float>& g, const Projected<float>& proj,
-                                const TileBins& bins, const CameraParams<float>& cam,
-                                bool semantics_rendered, const raster::SemanticPixelSet& semantic_pixels,
-                                const Image<float>& final_T, const Image<int32_t>& last_index,
-                                const GradImages<float>& grad, std::vector<float>& records,
-                                int threads, SampledSemanticRecords* sampled) {
-  const int D = semantics_rendered ? g.semantic_dims : 0;
-  const auto present = [](const Image<float>* im) { return im && !im->empty(); };
-  const bool has_color = present(grad.color), has_depth = present(grad.depth),
-             has_sil = present(grad.silhouette), has_sem = D && present(grad.semantics);
-  const int DS = has_sem ? D : 0;  // semantic channels with a gradient
-#define HS_BACKWARD(...)                                                                          \
-  return blend_backward_impl<__VA_ARGS__>(g, proj, bins, cam, DS, semantic_pixels, final_T, last_index, \
-                                          grad, has_color, has_depth, has_sil, records, threads, sampled)
-  if (sampled) sampled->used = false;
-  if (DS && !semantic_pixels.every_pixel()) {
-    if (!sampled) throw Error("cpu blend_backward: a sampled semantic pixel set needs SampledSemanticRecords");
-    switch (semantic_blocks(DS)) {
-      case 1: HS_BACKWARD(1, true);
-      case 2: HS_BACKWARD(2, true);
-      case 3: HS_BACKWARD(3, true);
-      case 4: HS_BACKWARD(4, true);
-      default: HS_BACKWARD(-1, true);
-    }
-  }
+/// The backward blend of `tile_list` (null: every tile) with DS semantic channels.
+inline void blend_backward_tiles(const GaussianView<float>& g, const Projected<float>& proj,
+                                 const TileBins& bins, const CameraParams<float>& cam, int DS,
+                                 const std::vector<int32_t>* tile_list, const Image<float>& final_T,
+                                 const Image<int32_t>& last_index, const GradImages<float>& grad, bool has_color,
+                                 bool has_depth, bool has_sil, std::vector<float>& records, int threads) {
+#define HS_BACKWARD(kSB)                                                                            \
+  return blend_backward_impl<kSB>(g, proj, bins, cam, DS, tile_list, final_T, last_index, grad, has_color, \
+                                  has_depth, has_sil, records, threads)
   switch (semantic_blocks(DS)) {
     case 0: HS_BACKWARD(0);
     case 1: HS_BACKWARD(1);
@@ -951,6 +768,30 @@ inline void blend_backward_rows(const GaussianView<float>& g, const Projected<fl
     default: HS_BACKWARD(-1);
   }
 #undef HS_BACKWARD
+}
+
+inline void blend_backward_rows(const GaussianView<float>& g, const Projected<float>& proj,
+                                const TileBins& bins, const CameraParams<float>& cam,
+                                bool semantics_rendered, const raster::SemanticPixelSet& semantic_pixels,
+                                const Image<float>& final_T, const Image<int32_t>& last_index,
+                                const GradImages<float>& grad, std::vector<float>& records,
+                                int threads) {
+  const int D = semantics_rendered ? g.semantic_dims : 0;
+  const auto present = [](const Image<float>* im) { return im && !im->empty(); };
+  const bool has_color = present(grad.color), has_depth = present(grad.depth),
+             has_sil = present(grad.silhouette), has_sem = D && present(grad.semantics);
+  const int DS = has_sem ? D : 0;  // semantic channels with a gradient
+  records.resize(bins.keys.size() * size_t(record_width(g.semantic_dims)));
+  if (DS && !semantic_pixels.every_pixel()) {  // the set's tiles with semantics, the others without
+    const TileSplit split = split_tiles(semantic_pixels, cam.tiles_x() * cam.tiles_y());
+    blend_backward_tiles(g, proj, bins, cam, DS, &split.in, final_T, last_index, grad, has_color, has_depth,
+                         has_sil, records, threads);
+    blend_backward_tiles(g, proj, bins, cam, 0, &split.out, final_T, last_index, grad, has_color, has_depth,
+                         has_sil, records, threads);
+    return;
+  }
+  blend_backward_tiles(g, proj, bins, cam, DS, nullptr, final_T, last_index, grad, has_color, has_depth, has_sil,
+                       records, threads);
 }
 
 // The entry points blend_dispatch.cpp calls, one pair per compiled instruction set.
@@ -964,9 +805,9 @@ void backward(const GaussianView<float>& g, const Projected<float>& proj, const 
               const CameraParams<float>& cam, bool semantics_rendered,
               const raster::SemanticPixelSet& semantic_pixels, const Image<float>& final_T,
               const Image<int32_t>& last_index, const GradImages<float>& grad,
-              std::vector<float>& records, int threads, SampledSemanticRecords* sampled) {
+              std::vector<float>& records, int threads) {
   blend_backward_rows(g, proj, bins, cam, semantics_rendered, semantic_pixels, final_T, last_index,
-                      grad, records, threads, sampled);
+                      grad, records, threads);
 }
 
 }  // namespace hierslam::cpu::HS_SIMD_NAMESPACE

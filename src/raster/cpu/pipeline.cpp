@@ -45,13 +45,12 @@ void render_backward(const GaussianView<S>& g, const CameraParams<S>& cam,
   // a semantic map costs what it costs on a plain one. out.semantics stays empty.
   GaussianView<S> view = g;
   if (!state.semantics_rendered) view.semantic_dims = 0, view.semantics = nullptr;
-  SampledSemanticRecords sampled;  // the float blends' semantic part on a sampled pixel set
   auto t0 = Clock::now();
   blend_backward(view, state.proj, state.bins, cam, state.semantics_rendered, state.semantic_pixels,
-                 final_T, last_index, grad, records, threads, &sampled);
+                 final_T, last_index, grad, records, threads);
   const double blend_ms = ms_since(t0);
   t0 = Clock::now();
-  project_backward(view, state.proj, state.bins, cam, records, out, threads, &sampled);
+  project_backward(view, state.proj, state.bins, cam, records, out, threads);
   out.blend_ms = blend_ms;
   out.project_ms = ms_since(t0);
 }

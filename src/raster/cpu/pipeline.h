@@ -124,14 +124,6 @@ constexpr int kRecordMean2d = 0, kRecordConic = 2, kRecordOpacity = 5, kRecordCo
               kRecordDepth = 9, kRecordSemantics = 10;
 inline int record_width(int semantic_dims) { return kRecordSemantics + semantic_dims; }
 
-/// Which records hold semantic values when the semantic channels were blended on a sampled
-/// pixel set (the float blends): most key slots then touch none of its pixels, and their
-/// records' D semantic values are neither written nor summed (1.5 M slots x 29 floats a pass
-/// at 1200x680, nearly all zeros).
-struct SampledSemanticRecords {
-  bool used = false;                  ///< blend_backward wrote only the flagged slots' semantics
-  std::vector<uint8_t> has_semantics;  ///< per key slot: 1 where its semantic values are written
-};
 /// dL/d(parameter) in the map's layout, plus the pose twist (translation first).
 template <typename S>
 struct ParamGradients {
@@ -159,15 +151,12 @@ void blend_forward(const GaussianView<S>& g, const Projected<S>& proj, const Til
                    int threads);
 
 /// Fills `records` (K x record_width(D)), one record per key slot (every slot is written).
-/// The semantic gradient is read only at the pixels of `semantic_pixels`. With such a set the
-/// float blends may write the semantic values of the flagged slots alone (`sampled->used`);
-/// the double ones write every slot's.
+/// The semantic gradient is read only at the pixels of `semantic_pixels`.
 template <typename S>
 void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const TileBins& bins,
                     const CameraParams<S>& cam, bool semantics_rendered,
                     const raster::SemanticPixelSet& semantic_pixels, const Image<S>& final_T, const Image<int32_t>& last_index,
-                    const GradImages<S>& grad, std::vector<S>& records, int threads,
-                    SampledSemanticRecords* sampled = nullptr);
+                    const GradImages<S>& grad, std::vector<S>& records, int threads);
 
 // The float blends are the row-vectorized kernels of blend_rows.h (blend_dispatch.cpp); the
 // templates in blend_forward.cpp / blend_backward.cpp are the scalar double versions.
@@ -180,14 +169,13 @@ void blend_backward<float>(const GaussianView<float>&, const Projected<float>&, 
                            const CameraParams<float>&, bool, const raster::SemanticPixelSet&,
                            const Image<float>&,
                            const Image<int32_t>&, const GradImages<float>&, std::vector<float>&,
-                           int, SampledSemanticRecords*);
+                           int);
 
-/// Sums each Gaussian's records (in key-slot order; the semantic values of the flagged slots
-/// alone when `sampled` was used) and chains them through the projection.
+/// Sums each Gaussian's records (in key-slot order) and chains them through the projection.
 template <typename S>
 void project_backward(const GaussianView<S>& g, const Projected<S>& proj, const TileBins& bins,
                       const CameraParams<S>& cam, const std::vector<S>& records,
-                      ParamGradients<S>& out, int threads, const SampledSemanticRecords* sampled = nullptr);
+                      ParamGradients<S>& out, int threads);
 
 // ---- the whole passes ----------------------------------------------------------------------
 

@@ -12,11 +12,10 @@ namespace hierslam::cpu {
 template <typename S>
 void project_backward(const GaussianView<S>& g, const Projected<S>& proj, const TileBins& bins,
                       const CameraParams<S>& cam, const std::vector<S>& records,
-                      ParamGradients<S>& out, int threads, const SampledSemanticRecords* sampled) {
+                      ParamGradients<S>& out, int threads) {
   const size_t N = g.count;
   const int D = g.semantic_dims;
   const int RW = record_width(D);
-  const uint8_t* flagged = sampled && sampled->used ? sampled->has_semantics.data() : nullptr;
   out.means.assign(3 * N, S(0));
   out.log_radii.assign(N, S(0));
   out.colors.assign(3 * N, S(0));
@@ -34,8 +33,7 @@ void project_backward(const GaussianView<S>& g, const Projected<S>& proj, const 
       std::fill(sum.begin(), sum.end(), S(0));
       for (uint64_t slot = bins.offsets[i]; slot < bins.offsets[i + 1]; ++slot) {
         const S* r = &records[slot * RW];
-        const int width = flagged && !flagged[slot] ? kRecordSemantics : RW;  // unwritten semantics
-        for (int k = 0; k < width; ++k) sum[k] += r[k];
+        for (int k = 0; k < RW; ++k) sum[k] += r[k];
       }
       for (int ch = 0; ch < 3; ++ch) out.colors[3 * i + ch] = sum[kRecordColor + ch];
       for (int d = 0; d < D; ++d) out.semantics[size_t(D) * i + d] = sum[kRecordSemantics + d];
@@ -84,11 +82,9 @@ void project_backward(const GaussianView<S>& g, const Projected<S>& proj, const 
 
 template void project_backward<float>(const GaussianView<float>&, const Projected<float>&,
                                       const TileBins&, const CameraParams<float>&,
-                                      const std::vector<float>&, ParamGradients<float>&, int,
-                                      const SampledSemanticRecords*);
+                                      const std::vector<float>&, ParamGradients<float>&, int);
 template void project_backward<double>(const GaussianView<double>&, const Projected<double>&,
                                        const TileBins&, const CameraParams<double>&,
-                                       const std::vector<double>&, ParamGradients<double>&, int,
-                                       const SampledSemanticRecords*);
+                                       const std::vector<double>&, ParamGradients<double>&, int);
 
 }  // namespace hierslam::cpu

@@ -294,11 +294,11 @@ struct SemanticHeadReducePush {
 };
 /// shaders/semantic_pixel_targets.comp
 struct SemanticPixelTargetsPush {
-  uint32_t pixels;
+  uint32_t pixels, width, tiles_x;
   uint32_t semantic_key, semantic_threshold;  ///< the semantic pixel set (semantic_pixels.h)
   static auto members() {
     using P = SemanticPixelTargetsPush;
-    return std::make_tuple(&P::pixels, &P::semantic_key, &P::semantic_threshold);
+    return std::make_tuple(&P::pixels, &P::width, &P::tiles_x, &P::semantic_key, &P::semantic_threshold);
   }
 };
 /// shaders/semantic_loss_values.comp

@@ -49,10 +49,12 @@ MappingStats optimize_views(GaussianMap& map, const std::vector<WindowView>& win
   for (const WindowView& view : window) labels.push_back(&view.labels);
   std::unique_ptr<train::HierarchicalSemanticTerm> term;
   if (render_semantics) {
-    // A fresh pixel set each iteration of each step (mapping.semantic_pixels).
+    // A fresh pixel set each iteration of each step (mapping.semantic_pixels), on every
+    // semantic_every-th iteration.
     const uint64_t pixel_seed = Random(seed, uint64_t(frame_index), Random::kSemanticPixels).seed();
     term = std::make_unique<train::HierarchicalSemanticTerm>(*semantics, labels, config.loss.semantic,
-                                                             config.semantic_pixels, pixel_seed);
+                                                             config.semantic_pixels, pixel_seed,
+                                                             config.semantic_every);
     setup.semantic = term.get();
   }
   std::unique_ptr<train::MapOptimizer> optimizer = train::make_map_optimizer(map, rasterizer, setup);
@@ -66,7 +68,7 @@ MappingStats optimize_views(GaussianMap& map, const std::vector<WindowView>& win
     const size_t v = pick.below(window.size());
     const train::IterationLoss loss = optimizer->iterate(int(v));
     stats.final_loss = loss.total;
-    if (term && term->applies_to(int(v))) stats.semantic_loss = loss.semantic;
+    if (term && term->applies_to(int(v)) && term->active(it)) stats.semantic_loss = loss.semantic;
     ++stats.iterations;
 
     if (std::find(config.prune_iterations.begin(), config.prune_iterations.end(), it) !=

@@ -72,9 +72,12 @@ class HostMapOptimizer final : public MapOptimizer {
       throw Error("map optimizer: view " + std::to_string(view) + " of " + std::to_string(views_.size()));
     const View& v = views_[size_t(view)];
     const MappingLossWeights& w = setup_.loss;
-    // The semantic channels only where this iteration's semantic loss looks.
+    // The semantic channels only in the iterations and at the pixels of the semantic loss.
     RasterSettings raster = setup_.raster;
-    if (setup_.semantic) raster.semantic_pixels = setup_.semantic->pixel_sample(iteration_);
+    if (setup_.semantic) {
+      raster.render_semantics = raster.render_semantics && setup_.semantic->active(iteration_);
+      raster.semantic_pixels = setup_.semantic->pixel_sample(iteration_);
+    }
     const RenderResult r = rasterizer_.forward(map_, v.camera, raster);
     RenderGradInput grad;
     const double depth_loss = depth_l1_loss(r.depth, *v.depth, Reduction::kMean, {}, &grad.depth);

@@ -153,8 +153,9 @@ class DeviceMapOptimizer final : public train::MapOptimizer {
     s.camera = v.camera;
     RenderResult r;
     train::SemanticTerm* term = setup_.semantic;
-    // The semantic channels only where this iteration's semantic loss looks.
-    forward_.run(s, setup_.raster.render_semantics, r, /*download_images=*/false,
+    // The semantic channels only in the iterations and at the pixels of the semantic loss.
+    const bool render_semantics = setup_.raster.render_semantics && (!term || term->active(iteration_));
+    forward_.run(s, render_semantics, r, /*download_images=*/false,
                  term ? term->pixel_sample(iteration_) : SemanticPixelSample{});
     const int W = s.width, H = s.height;
     const bool semantic = term && s.semantics_rendered && term->applies_to(view);

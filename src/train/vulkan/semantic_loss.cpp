@@ -252,7 +252,7 @@ void SemanticLoss::record_sampled_targets(Batch& batch, const Buffer& targets, u
   require_bytes(targets, uint64_t(pixels) * sizeof(int32_t), "targets", pixels, "int32");
   sampled.ensure(uint64_t(pixels) * sizeof(int32_t));
   if (pixels == 0) return;
-  SemanticPixelTargetsPush push{pixels, set.key, set.threshold};
+  SemanticPixelTargetsPush push{pixels, set.width, set.tiles_x, set.key, set.threshold};
   batch.dispatch_items(pixel_targets_, {{"targets", &targets}, {"sampled", &sampled}}, push, pixels);
 }
 
