@@ -1,6 +1,7 @@
 // The hierarchical semantic term (semantic_term.h).
 #include "train/semantic_term.h"
 
+#include <algorithm>
 #include <string>
 
 #include <hierslam/error.h>
@@ -11,8 +12,12 @@ namespace hierslam::train {
 
 ImageU8 sampled_pixel_mask(int width, int height, int pixels, uint64_t seed, int iteration) {
   const raster::SemanticPixelSet set = raster::SemanticPixelSet::of({pixels, seed, iteration}, width, height);
+  if (set.every_pixel()) return ImageU8(width, height, 1, 1);
   ImageU8 mask(width, height, 1, 0);
-  for (size_t p = 0; p < mask.data.size(); ++p) mask.data[p] = set.contains(uint32_t(p));
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; x += HS_TILE_SIZE)  // a tile's row at a time
+      if (set.contains_tile(uint32_t(y / HS_TILE_SIZE) * set.tiles_x + uint32_t(x / HS_TILE_SIZE)))
+        std::fill_n(&mask.at(x, y), std::min(HS_TILE_SIZE, width - x), uint8_t(1));
   return mask;
 }
 

@@ -47,6 +47,11 @@ TEST(SemanticPixels, SetsHaveAboutTheCountAndChangeEachIteration) {
     EXPECT_NEAR(double(ones(*m)), double(n), 13300.0);
   }
   EXPECT_EQ(train::sampled_pixel_mask(W, H, n, 42, 0).data, a.data);  // a function of its inputs
+  // The rasterizer's set, pixel for pixel (a view whose last tile column and row are partial).
+  const ImageU8 odd = train::sampled_pixel_mask(W - 9, H - 5, n, 42, 0);
+  const auto set = raster::SemanticPixelSet::of({n, 42, 0}, W - 9, H - 5);
+  for (int y = 0; y < H - 5; ++y)
+    for (int x = 0; x < W - 9; ++x) ASSERT_EQ(odd.at(x, y) != 0, set.contains(uint32_t(y * (W - 9) + x))) << x << "," << y;
   size_t both = 0;
   for (size_t p = 0; p < a.data.size(); ++p) both += a.data[p] && b.data[p];
   // Independent sets overlap in about 10 % of n = 3070 pixels; the same set would in n.
