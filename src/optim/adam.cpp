@@ -21,7 +21,11 @@ void adam_update(const AdamSettings& settings, int t, float* params, const float
   const double c1 = 1.0 - std::pow(settings.beta1, t), c2 = 1.0 - std::pow(settings.beta2, t);
   const float step = float(lr / c1);
   const float inv_sqrt_c2 = float(1.0 / std::sqrt(c2));
-#pragma omp parallel for schedule(static)
+  // Vectorised (simd: the four arrays never overlap; -fno-math-errno for this library, see its
+  // CMakeLists.txt): scalar, a square root and a division per entry took ~40 ms a step for
+  // 816k Gaussians' 27 embedding values. Vector square roots and divisions round as the scalar
+  // ones do: the same bits.
+#pragma omp parallel for simd schedule(static)
   for (long long ii = 0; ii < static_cast<long long>(n); ++ii) {
     const size_t i = size_t(ii);
     const float g = grads[i];
