@@ -105,7 +105,8 @@ int run_semantics_bench(int argc, char** argv) {
                   "\"pixels\": %d, \"semantic_pixels\": %d, \"semantic_every\": %d, \"mapping_ms_per_iter\": %.2f, "
                   "\"tracking_ms_per_iter\": %.2f, \"semantic_bytes\": %zu, \"threads\": %d, \"repeat\": %d}\n",
                   mode.c_str(), t.dims, tree.classes().size(), t.gaussians, W * H, config.mapping.semantic_pixels,
-                  config.mapping.semantic_every,                  cli::median(t.mapping_ms), cli::median(t.tracking_ms), t.semantic_bytes,
+                  config.mapping.semantic_every, cli::median(t.mapping_ms), cli::median(t.tracking_ms),
+                  t.semantic_bytes,
                   omp_get_max_threads(), repeat);
     }
     const auto med = [&](const std::string& m, bool mapping) {
