@@ -291,6 +291,10 @@ class SemanticTrainer {
     int mapping_iterations = 60;   ///< per mapping step, for the schedule's switch
     double head_learning_rate = 5e-4;
     uint32_t seed = 0;             ///< F's initialisation
+    /// > 0: F starts as the decoder of the tree's codes instead, W row k = this x class k's
+    /// code (ClassTree::encode), b = 0: on a code h, class k's logit is this x the levels where
+    /// k's code agrees with h, largest at h's own class (mapping.semantic_init "labels").
+    double head_from_codes = 0;
     SemanticLossOptions loss;
   };
 

@@ -48,6 +48,10 @@ struct MappingConfig {
   /// the others render and optimise colour and depth alone (no semantic channels, no step of
   /// the embeddings or of F), at the cost of a mapping iteration without semantics. 1: every one.
   int semantic_every = 1;
+  /// Where a new Gaussian's semantic embedding starts: "random" (uniform in [0, 1), the
+  /// reference's) or "labels" (the code of its pixel's class in the frame's label image, as its
+  /// colour starts at the pixel's; random where the class is unknown). Used with semantics only.
+  std::string semantic_init = "random";
   // Densification before each mapping step: a Gaussian per pixel with valid depth where the
   // silhouette is below densify_silhouette, or where the render lies behind the observation
   // by more than densify_depth_factor x the median depth error.

@@ -196,6 +196,9 @@ void init_slam(py::module_& m) {
                      "The semantic loss on about this many random pixels of a view per iteration (0: every pixel).")
       .def_readwrite("semantic_every", &MappingConfig::semantic_every,
                      "The semantic loss on every n-th mapping iteration of a step (1: every one).")
+      .def_readwrite("semantic_init", &MappingConfig::semantic_init,
+                     "Where a new Gaussian's embedding starts: 'random' (the reference's) or 'labels' "
+                     "(the code of its pixel's class, and F at the decoder of the codes).")
       .def_readwrite("overlap_pixels", &MappingConfig::overlap_pixels, "Pixels sampled for the overlap test.")
       .def_readwrite("overlap_border", &MappingConfig::overlap_border, "Border kept clear in the overlap test, px.")
       .def_readwrite("densify_silhouette", &MappingConfig::densify_silhouette, "Densify where the silhouette is below this.")

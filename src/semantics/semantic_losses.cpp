@@ -2,6 +2,7 @@
 #include <hierslam/error.h>
 #include <hierslam/semantics.h>
 
+#include <algorithm>
 #include <string>
 #include <utility>
 
@@ -55,6 +56,15 @@ SemanticTrainer::SemanticTrainer(ClassTree tree, const Settings& settings)
   if (tree_.dims() == 0) throw Error("SemanticTrainer: the tree is empty (D = 0)");
   semantic_switch_iteration(settings_.mapping_iterations);  // validates the count
   head_ = LinearHead(tree_.dims(), tree_.num_classes(), settings_.seed);
+  if (settings_.head_from_codes > 0) {
+    std::vector<float>& p = head_.parameters();
+    std::fill(p.begin(), p.end(), 0.f);
+    for (int k = 0; k < tree_.num_classes(); ++k) {
+      const std::vector<float> code = tree_.encode(tree_.classes()[size_t(k)].id);
+      for (int d = 0; d < tree_.dims(); ++d)
+        p[size_t(k) * size_t(tree_.dims()) + size_t(d)] = float(settings_.head_from_codes) * code[size_t(d)];
+    }
+  }
   head_.set_learning_rate(settings_.head_learning_rate);
 }
 

@@ -144,6 +144,7 @@ std::map<std::string, Section> schema(SlamConfig& c, Reader& r) {
       {"semantic_weight", r.number(m.loss.semantic, 0, 1e6)},
       {"semantic_pixels", r.integer(m.semantic_pixels, 0, 1 << 30)},  // 0: every pixel
       {"semantic_every", r.integer(m.semantic_every, 1, 100000)},
+      {"semantic_init", r.choice(m.semantic_init, {"random", "labels"})},
       {"densify_silhouette", r.number(m.densify_silhouette, 0, 1)},
       {"densify_depth_factor", r.number(m.densify_depth_factor, 0, 1e9)},
       {"prune_opacity", r.number(m.prune_opacity, 0, 1)},

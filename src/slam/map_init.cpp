@@ -1,6 +1,7 @@
 #include <hierslam/error.h>
 #include <hierslam/map_init.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -24,7 +25,8 @@ float uniform01(uint64_t seed, uint64_t counter) {
 
 size_t add_gaussians_from_depth(GaussianMap& map, const ImageF& color, const ImageF& depth,
                                 const Intrinsics& k, const Mat4& camera_to_world,
-                                const ImageU8* mask, uint64_t seed) {
+                                const ImageU8* mask, uint64_t seed, const ImageI32* labels,
+                                const ClassTree* tree) {
   const int W = depth.width, H = depth.height;
   if (depth.channels != 1 || color.width != W || color.height != H || color.channels != 3)
     throw Error("add_gaussians_from_depth: colour " + std::to_string(color.width) + "x" +
@@ -36,12 +38,29 @@ size_t add_gaussians_from_depth(GaussianMap& map, const ImageF& color, const Ima
                 std::to_string(k.height) + ", images are " + std::to_string(W) + "x" + std::to_string(H));
   if (mask && (mask->width != W || mask->height != H))
     throw Error("add_gaussians_from_depth: mask size differs from the depth image");
+  if (bool(labels) != bool(tree))
+    throw Error("add_gaussians_from_depth: seeding the embeddings from labels needs both the label image and the tree");
+  if (labels && (labels->width != W || labels->height != H || labels->channels != 1))
+    throw Error("add_gaussians_from_depth: the label image is " + std::to_string(labels->width) + "x" +
+                std::to_string(labels->height) + "x" + std::to_string(labels->channels) + ", depth is " +
+                std::to_string(W) + "x" + std::to_string(H) + "x1");
+  if (tree && tree->dims() != map.semantic_dims())
+    throw Error("add_gaussians_from_depth: tree '" + tree->name() + "' codes " + std::to_string(tree->dims()) +
+                " semantic dims, the map holds " + std::to_string(map.semantic_dims()));
 
   const Eigen::Matrix3d R = camera_to_world.topLeftCorner<3, 3>();
   const Eigen::Vector3d t = camera_to_world.topRightCorner<3, 1>();
   const double mean_focal = 0.5 * (k.fx + k.fy);
   const int D = map.semantic_dims();
   std::vector<float> sem(D);
+  // Each class's slots in h (one per level), looked up once rather than per pixel.
+  std::vector<std::vector<int>> class_slots;
+  if (tree)
+    for (int k = 0; k < tree->num_classes(); ++k) {
+      std::vector<int> code = tree->class_code(k);
+      for (int l = 0; l < tree->num_levels(); ++l) code[size_t(l)] += tree->level_offset(l);
+      class_slots.push_back(std::move(code));
+    }
   size_t added = 0;
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
@@ -52,7 +71,13 @@ size_t add_gaussians_from_depth(GaussianMap& map, const ImageF& color, const Ima
       const float mean[3] = {float(pw.x()), float(pw.y()), float(pw.z())};
       const float rgb[3] = {color.at(u, v, 0), color.at(u, v, 1), color.at(u, v, 2)};
       const uint64_t pixel = uint64_t(v) * W + u;
-      for (int d = 0; d < D; ++d) sem[d] = uniform01(seed, pixel * uint64_t(D) + d);
+      const int k = tree ? tree->class_index(labels->at(u, v)) : -1;
+      if (k >= 0) {
+        std::fill(sem.begin(), sem.end(), 0.f);
+        for (int slot : class_slots[size_t(k)]) sem[size_t(slot)] = 1.f;
+      } else {
+        for (int d = 0; d < D; ++d) sem[d] = uniform01(seed, pixel * uint64_t(D) + d);
+      }
       map.add(mean, std::log(float(z / mean_focal)), rgb, 0.f, D ? sem.data() : nullptr);
       ++added;
     }

@@ -25,6 +25,11 @@ struct SlamSystem::Impl {
   // The last tracked frame, kept for map_step(); not in checkpoints (its images would double them).
   std::optional<Frame> last_frame;
   bool last_frame_is_keyframe = false;  // track() added it as the newest keyframe
+
+  // The tree new embeddings are seeded from (mapping.semantic_init "labels"), null otherwise.
+  const ClassTree* label_seeding_tree() const {
+    return semantics && config.mapping.semantic_init == "labels" ? &semantics->tree() : nullptr;
+  }
 };
 
 }  // namespace hierslam

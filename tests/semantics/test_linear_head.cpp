@@ -94,3 +94,30 @@ TEST(SemanticTrainer, TrainsFOnlyAfterTheSwitch) {
   EXPECT_EQ(trainer.head().optimizer_state().steps, 1);
   EXPECT_THROW(SemanticTrainer(ClassTree(), s), Error);
 }
+
+// Settings::head_from_codes: F starts as the decoder of the tree's codes, so that on every
+// class's code F's argmax is that class, and class j's logit is the scale x the levels where
+// j's code (its sibling indices) agrees with it.
+TEST(SemanticTrainer, HeadFromCodesDecodesEveryCode) {
+  SemanticTrainer::Settings s;
+  s.head_from_codes = 3.0;
+  const SemanticTrainer trainer(small_tree(), s);
+  const ClassTree& tree = trainer.tree();
+  const int K = tree.num_classes();
+  for (float b : std::vector<float>(trainer.head().bias(), trainer.head().bias() + K)) EXPECT_EQ(b, 0.f);
+  std::vector<float> logits(static_cast<size_t>(K));
+  for (int k = 0; k < K; ++k) {
+    const std::vector<float> h = tree.encode(tree.classes()[size_t(k)].id);
+    trainer.head().apply(h.data(), logits.data());
+    const std::vector<int> code_k = tree.class_code(k);
+    for (int j = 0; j < K; ++j) {
+      const std::vector<int> code_j = tree.class_code(j);
+      int shared = 0;
+      for (size_t l = 0; l < code_k.size(); ++l) shared += code_j[l] == code_k[l];
+      EXPECT_FLOAT_EQ(logits[size_t(j)], 3.f * float(shared)) << "code of " << k << ", class " << j;
+      if (j != k) EXPECT_LT(logits[size_t(j)], logits[size_t(k)]);
+    }
+  }
+  // 0 (the default): PyTorch's initialisation, as LinearHead's own.
+  EXPECT_EQ(SemanticTrainer(small_tree(), {}).head().parameters(), LinearHead(tree.dims(), K, 0).parameters());
+}

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include <hierslam/error.h>
+#include <hierslam/map_init.h>
 #include <hierslam/map_io.h>
 #include <hierslam/run.h>
 #include <hierslam/synth.h>
@@ -143,10 +144,13 @@ TEST(SlamConfigFile, UnknownKeysAndBadValuesNameTheKey) {
   EXPECT_NE(message((dir / "missing.json").string()).find("cannot open"), std::string::npos);
   EXPECT_NE(message(write("g.json", R"({"mapping": {"semantic_every": 0}})")).find("mapping.semantic_every"),
             std::string::npos);
-  const SlamConfig ok = load_slam_config(
-      write("f.json", R"({"mapping": {"iterations": 7, "semantic_every": 3}, "run": {"seed": 3}})"));
+  EXPECT_NE(message(write("h.json", R"({"mapping": {"semantic_init": "label"}})")).find("random, labels"),
+            std::string::npos);
+  const SlamConfig ok = load_slam_config(write(
+      "f.json", R"({"mapping": {"iterations": 7, "semantic_every": 3, "semantic_init": "labels"}, "run": {"seed": 3}})"));
   EXPECT_EQ(ok.mapping.iterations, 7);
   EXPECT_EQ(ok.mapping.semantic_every, 3);
+  EXPECT_EQ(ok.mapping.semantic_init, "labels");
   EXPECT_EQ(ok.seed, 3u);
   EXPECT_EQ(ok.tracking.iterations, 40);  // default kept
   // Every shipped SLAM config loads (configs/*.json; configs/suites/ holds hierslam-suite's files,
@@ -271,6 +275,55 @@ TEST(SlamRun, SemanticsOnSampledPixelsLearn) {
   EXPECT_GT(m.values.at("miou_pct"), 60.0) << "mIoU " << m.values.at("miou_pct");
   EXPECT_NE(read_file(fs::path(every.out_dir) / "semantic_head.json"),
             read_file(fs::path(sampled.out_dir) / "semantic_head.json"));
+}
+
+// mapping.semantic_init "labels" through SlamSystem: frame 0's Gaussians start at the codes
+// of their pixels' classes (the map as add_gaussians_from_depth seeds it with the labels), and
+// the same holds for the Gaussians a later frame's densification adds.
+TEST(SlamRun, SemanticInitFromLabelsSeedsEveryNewGaussian) {
+  DatasetOptions opts;
+  opts.max_frames = 6;
+  const auto dataset = open_dataset("replica", sequence_root().string(), "room", opts);
+  const ClassTree tree = ClassTree::load(std::string(HIERSLAM_SOURCE_DIR) + "/data/trees/replica.json");
+  SlamConfig config = test_config();
+  config.mapping.first_frame_iterations = 0;  // frame 0's map stays as seeded
+  config.mapping.iterations = 0;
+  config.mapping.semantic_init = "labels";
+  SlamSystem system(config, dataset->intrinsics(), make_cpu_rasterizer(), dataset->size(), &tree);
+  const Frame f0 = dataset->load(0);
+  system.process(f0);
+  GaussianMap expected(tree.dims());
+  add_gaussians_from_depth(expected, f0.color, f0.depth, f0.intrinsics, se3_inverse(system.trajectory()[0]),
+                           nullptr, 0, &f0.labels, &tree);
+  ASSERT_EQ(system.map().size(), expected.size());
+  EXPECT_EQ(0, std::memcmp(system.map().semantics(), expected.semantics(),
+                           expected.size() * size_t(tree.dims()) * sizeof(float)));
+  // Later frames (no mapping iterations, so the new ones stay as seeded): every Gaussian
+  // densification adds holds a code, one 1 per level and 0 elsewhere.
+  size_t added = 0;
+  for (size_t i = 1; i < dataset->size(); ++i) {
+    system.track(dataset->load(i));
+    if (!system.mapping_due(int(i))) continue;
+    const size_t before = system.map().size();
+    added += system.map_step().gaussians_added;
+    for (size_t g = before; g < system.map().size(); ++g) {
+      const float* h = system.map().semantics() + g * size_t(tree.dims());
+      for (int l = 0; l < tree.num_levels(); ++l) {
+        int ones = 0;
+        for (int d = tree.level_offset(l); d < tree.level_offset(l + 1); ++d) {
+          EXPECT_TRUE(h[d] == 0.f || h[d] == 1.f) << "Gaussian " << g << " dim " << d;
+          ones += h[d] == 1.f;
+        }
+        EXPECT_EQ(ones, 1) << "Gaussian " << g << " level " << l;
+      }
+    }
+  }
+  EXPECT_GT(added, 0u);
+
+  // A name the choice does not know is refused when the system is made.
+  SlamConfig typo = config;
+  typo.mapping.semantic_init = "label";
+  EXPECT_THROW(SlamSystem(typo, dataset->intrinsics(), make_cpu_rasterizer(), dataset->size(), &tree), Error);
 }
 
 // (Separate from the hierarchical run above so that ctest runs them side by side.)

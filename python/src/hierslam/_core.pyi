@@ -323,6 +323,7 @@ class MappingConfig:
     keyframe_memory_mb: float
     semantic_pixels: int
     semantic_every: int
+    semantic_init: str
     window: int
     overlap_pixels: int
     overlap_border: int

@@ -10,7 +10,8 @@
 namespace hierslam::slam {
 
 size_t densify(GaussianMap& map, const Frame& frame, const Mat4& world_to_camera,
-               Rasterizer& rasterizer, const MappingConfig& config, uint64_t seed) {
+               Rasterizer& rasterizer, const MappingConfig& config, uint64_t seed,
+               const ClassTree* label_tree) {
   RasterSettings settings;
   settings.render_semantics = false;
   const RenderResult r = rasterizer.forward(map, Camera{frame.intrinsics, world_to_camera}, settings);
@@ -34,7 +35,8 @@ size_t densify(GaussianMap& map, const Frame& frame, const Mat4& world_to_camera
     mask.data[p] = unseen || behind;
   }
   return add_gaussians_from_depth(map, frame.color, frame.depth, frame.intrinsics,
-                                  se3_inverse(world_to_camera), &mask, seed);
+                                  se3_inverse(world_to_camera), &mask, seed,
+                                  label_tree ? &frame.labels : nullptr, label_tree);
 }
 
 }  // namespace hierslam::slam

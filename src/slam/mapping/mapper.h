@@ -15,8 +15,11 @@ namespace hierslam::slam {
 /// Adds a Gaussian per valid-depth pixel of `frame` (seen from `world_to_camera`) where the
 /// render's silhouette is below the threshold, or where the render lies behind the observed
 /// depth by more than densify_depth_factor x the median depth error. Returns the number added.
+/// With `label_tree` (mapping.semantic_init "labels"), the new embeddings start at the codes
+/// of the frame's labels in that tree (add_gaussians_from_depth).
 size_t densify(GaussianMap& map, const Frame& frame, const Mat4& world_to_camera,
-               Rasterizer& rasterizer, const MappingConfig& config, uint64_t seed);
+               Rasterizer& rasterizer, const MappingConfig& config, uint64_t seed,
+               const ClassTree* label_tree = nullptr);
 
 /// One view of the mapping window.
 struct WindowView {
