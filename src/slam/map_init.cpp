@@ -1,7 +1,6 @@
 #include <hierslam/error.h>
 #include <hierslam/map_init.h>
 
-#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -53,14 +52,10 @@ size_t add_gaussians_from_depth(GaussianMap& map, const ImageF& color, const Ima
   const double mean_focal = 0.5 * (k.fx + k.fy);
   const int D = map.semantic_dims();
   std::vector<float> sem(D);
-  // Each class's slots in h (one per level), looked up once rather than per pixel.
-  std::vector<std::vector<int>> class_slots;
+  // Each class's code (ClassTree::encode), made once rather than per pixel.
+  std::vector<std::vector<float>> class_codes;
   if (tree)
-    for (int k = 0; k < tree->num_classes(); ++k) {
-      std::vector<int> code = tree->class_code(k);
-      for (int l = 0; l < tree->num_levels(); ++l) code[size_t(l)] += tree->level_offset(l);
-      class_slots.push_back(std::move(code));
-    }
+    for (const TreeClass& c : tree->classes()) class_codes.push_back(tree->encode(c.id));
   size_t added = 0;
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
@@ -73,8 +68,7 @@ size_t add_gaussians_from_depth(GaussianMap& map, const ImageF& color, const Ima
       const uint64_t pixel = uint64_t(v) * W + u;
       const int k = tree ? tree->class_index(labels->at(u, v)) : -1;
       if (k >= 0) {
-        std::fill(sem.begin(), sem.end(), 0.f);
-        for (int slot : class_slots[size_t(k)]) sem[size_t(slot)] = 1.f;
+        sem = class_codes[size_t(k)];
       } else {
         for (int d = 0; d < D; ++d) sem[d] = uniform01(seed, pixel * uint64_t(D) + d);
       }
