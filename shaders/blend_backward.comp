@@ -47,8 +47,10 @@
 #define HS_BATCH 128
 #define HS_MAX_SUBGROUPS 64
 #define HS_REDUCE_CHANNELS 16
-// The record layout (pipeline.h): [0,1] mean2d, [2,3,4] conic, [5] opacity, [6,7,8] colour,
-// [9] depth z, [10..] semantics.
+// The record layout: pipeline.h's fixed record ([0,1] mean2d, [2,3,4] conic, [5] opacity,
+// [6,7,8] colour, [9] depth z), then the D semantic values in the same record. (The CPU keeps
+// semantic rows apart, for the semantic pixel set's slots alone; here the default is one
+// accumulator per Gaussian, which has no slots to leave out.)
 #define HS_RECORD_FIXED 10
 
 layout(local_size_x = HS_TILE_SIZE, local_size_y = HS_TILE_SIZE, local_size_z = 1) in;

@@ -17,7 +17,8 @@
 #include "vjp.glsl"
 
 #define HS_GROUP 128
-// The record layout (pipeline.h kRecord*).
+// The record layout: pipeline.h's fixed record (kRecord*), then the D semantic values
+// (blend_backward.comp).
 #define HS_RECORD_MEAN2D 0
 #define HS_RECORD_CONIC 2
 #define HS_RECORD_OPACITY 5

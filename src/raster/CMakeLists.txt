@@ -3,6 +3,7 @@ hierslam_add_layer(raster
   cpu/bin.cpp
   cpu/radix_sort.cpp
   cpu/blend_forward.cpp
+  cpu/semantic_rows.cpp
   cpu/blend_backward.cpp
   cpu/blend_dispatch.cpp
   cpu/blend_rows_sse2.cpp

@@ -238,6 +238,48 @@ TEST(CpuGradients, FloatPathMatchesDoubleOnSampledSemanticPixels) {
   expect_float_matches_double(43, 20, true);
 }
 
+TEST(CpuGradients, SemanticRecordsHoldTheSampledTilesSlotsAlone) {
+  // The semantic record rows (pipeline.h BlendRecords): one per key slot of the set's tiles,
+  // numbered in slot order, none for the other slots; on every pixel, row = slot.
+  const FloatScene fs(make_random_scene(44, 600, 80, 60, 20));
+  Image<float> wc(80, 60, 3, 0.5f), wd(80, 60, 1, -0.25f), ws(80, 60, 1, 0.125f), wh(80, 60, 20, 0.0625f);
+  for (const bool sampled : {true, false}) {
+    SCOPED_TRACE(sampled ? "sampled" : "every pixel");
+    const auto set = raster::SemanticPixelSet::of(
+        sampled ? hierslam::testing::mixed_tile_sample(80, 60, 44) : SemanticPixelSample{}, 80, 60);
+    cpu::ForwardState<float> state;
+    cpu::ForwardImages<float> im;
+    cpu::render_forward(fs.view(), fs.cam, true, 2, state, im, set);
+    cpu::ParamGradients<float> g;
+    cpu::BlendRecords<float> records;
+    cpu::render_backward(fs.view(), fs.cam, state, im.final_T, im.last_index, {&wc, &wd, &ws, &wh}, g, 2,
+                         &records);
+    const cpu::TileBins& bins = state.bins;
+    const size_t K = bins.keys.size();
+    ASSERT_EQ(records.semantic_dims, 20);
+    ASSERT_EQ(records.semantic_row.size(), K);
+    size_t in_set = 0;
+    for (size_t k = 0; k < K; ++k) {
+      const bool in = set.contains_tile(uint32_t(bins.keys[k] >> 32));
+      in_set += in;
+      EXPECT_EQ(records.semantic_row[bins.slots[k]] != cpu::kNoSemanticRow, in) << "key " << k;
+    }
+    if (sampled) EXPECT_LT(in_set, K);
+    EXPECT_EQ(records.semantics.size(), in_set * 20);
+    uint32_t next = 0;  // rows in slot order
+    for (size_t slot = 0; slot < K; ++slot)
+      if (records.semantic_row[slot] != cpu::kNoSemanticRow) EXPECT_EQ(records.semantic_row[slot], next++);
+    // A Gaussian without a slot in the set has no semantic gradient.
+    for (size_t i = 0; i < fs.view().count; ++i) {
+      bool any_row = false;
+      for (uint64_t slot = bins.offsets[i]; slot < bins.offsets[i + 1]; ++slot)
+        any_row |= records.semantic_row[slot] != cpu::kNoSemanticRow;
+      if (any_row) continue;
+      for (int d = 0; d < 20; ++d) EXPECT_EQ(g.semantics[20 * i + d], 0.f);
+    }
+  }
+}
+
 TEST(CpuGradients, DeterministicAcrossThreads) {
   const FloatScene fs(make_random_scene(51, 3000, 120, 90, 2));
   Image<float> wc(120, 90, 3, 0.5f), wd(120, 90, 1, -0.25f);
@@ -270,10 +312,12 @@ TEST(CpuGradients, UnrenderedSemanticsCostNothingAndChangeNothing) {
     cpu::ForwardImages<float> im;
     cpu::render_forward(v, with.cam, false, 2, state, im);
     cpu::ParamGradients<float> g;
-    std::vector<float> records;
+    cpu::BlendRecords<float> records;
     cpu::render_backward(v, with.cam, state, im.final_T, im.last_index, {&wc, &wd, &ws, nullptr}, g, 2,
                          &records);
-    EXPECT_EQ(records.size(), state.bins.keys.size() * size_t(cpu::record_width(0)));
+    EXPECT_EQ(records.fixed.size(), state.bins.keys.size() * size_t(cpu::kRecordFixed));
+    EXPECT_EQ(records.semantic_dims, 0);
+    EXPECT_TRUE(records.semantics.empty());
     return g;
   };
   const auto a = run(with.view()), b = run(plain);

@@ -7,7 +7,8 @@
 //   dO_k/da_i  = f_ik T_i - s_k / (1 - a_i)
 // with f_i = (colour, z, 1, semantics), the semantics only at the pixels of the semantic pixel
 // set (the forward blend rendered them there alone). Every key slot belongs to one tile, so records are
-// written without races and summed per Gaussian later in a fixed order.
+// written without races and summed per Gaussian later in a fixed order; the semantic part only
+// for the slots of the set's tiles (pipeline.h BlendRecords).
 #include <algorithm>
 #include <vector>
 
@@ -24,22 +25,25 @@ void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const Ti
                     const CameraParams<S>& cam, bool semantics_rendered,
                     const raster::SemanticPixelSet& semantic_pixels, const Image<S>& final_T,
                     const Image<int32_t>& last_index, const GradImages<S>& grad,
-                    std::vector<S>& records, int threads) {
+                    BlendRecords<S>& records, int threads) {
   const int W = cam.width, H = cam.height, tiles_x = cam.tiles_x();
   const int tiles = tiles_x * cam.tiles_y();
   const int D = semantics_rendered ? g.semantic_dims : 0;
-  const int RW = record_width(g.semantic_dims);
   const int C = 5 + D;  // channels: r g b, depth, silhouette, semantics
   const auto present = [](const Image<S>* im) { return im && !im->empty(); };
   const bool has_sem_grad = D && present(grad.semantics);
-  records.resize(bins.keys.size() * size_t(RW));
+  records.fixed.resize(bins.keys.size() * size_t(kRecordFixed));
+  records.semantic_dims = has_sem_grad ? D : 0;
+  const size_t semantic_rows =
+      has_sem_grad ? assign_semantic_rows(proj, bins, cam, semantic_pixels, records.semantic_row, threads) : 0;
+  records.semantics.resize(semantic_rows * size_t(records.semantic_dims));
 
 #pragma omp parallel num_threads(threads)
   {
     std::vector<S> T(HS_TILE_PIXELS), suffix(size_t(C) * HS_TILE_PIXELS),
         dL_dout(size_t(C) * HS_TILE_PIXELS);
     std::vector<int32_t> last(HS_TILE_PIXELS);
-    std::vector<S> rec(RW);
+    std::vector<S> rec(kRecordFixed), rec_sem(D);
 
 #pragma omp for schedule(dynamic, 8)
     for (int tile = 0; tile < tiles; ++tile) {
@@ -47,6 +51,7 @@ void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const Ti
       if (begin == end) continue;
       const int tx0 = (tile % tiles_x) * HS_TILE_SIZE, ty0 = (tile / tiles_x) * HS_TILE_SIZE;
       const int tx1 = std::min(tx0 + HS_TILE_SIZE, W) - 1, ty1 = std::min(ty0 + HS_TILE_SIZE, H) - 1;
+      const bool tile_semantics = has_sem_grad && semantic_pixels.contains_tile(uint32_t(tile));
       std::fill(suffix.begin(), suffix.end(), S(0));
       std::fill(dL_dout.begin(), dL_dout.end(), S(0));
       std::fill(last.begin(), last.end(), 0);
@@ -60,7 +65,7 @@ void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const Ti
             for (int ch = 0; ch < 3; ++ch) dl[ch] = grad.color->at(px, py, ch);
           if (present(grad.depth)) dl[3] = grad.depth->at(px, py);
           if (present(grad.silhouette)) dl[4] = grad.silhouette->at(px, py);
-          if (has_sem_grad && semantic_pixels.contains(uint32_t(py * W + px)))
+          if (tile_semantics)
             for (int d = 0; d < D; ++d) dl[5 + d] = grad.semantics->at(px, py, d);
         }
 
@@ -77,6 +82,7 @@ void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const Ti
         const S* h = D ? g.semantics + size_t(g.semantic_dims) * gi : nullptr;
         const int32_t list_position = int32_t(k - begin);  // 0-based; contributes if < last
         std::fill(rec.begin(), rec.end(), S(0));
+        std::fill(rec_sem.begin(), rec_sem.end(), S(0));
 
         for (int py = y0; py <= y1; ++py)
           for (int px = x0; px <= x1; ++px) {
@@ -109,7 +115,7 @@ void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const Ti
             rec[kRecordColor + 1] += w * dl[1];
             rec[kRecordColor + 2] += w * dl[2];
             rec[kRecordDepth] += w * dl[3];
-            for (int d = 0; d < D; ++d) rec[kRecordSemantics + d] += w * dl[5 + d];
+            for (int d = 0; d < D; ++d) rec_sem[d] += w * dl[5 + d];
 
             // alpha = o G, G = exp(-power): a clamped alpha has no gradient.
             if (clamped) continue;
@@ -122,7 +128,10 @@ void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const Ti
             rec[kRecordConic + 1] += dL_dpower * dx * dy;
             rec[kRecordConic + 2] += dL_dpower * S(0.5) * dy * dy;
           }
-        std::copy(rec.begin(), rec.end(), records.begin() + size_t(slot) * RW);
+        std::copy(rec.begin(), rec.end(), records.fixed.begin() + size_t(slot) * kRecordFixed);
+        if (tile_semantics)
+          std::copy(rec_sem.begin(), rec_sem.end(),
+                    records.semantics.begin() + size_t(records.semantic_row[slot]) * size_t(D));
       }
     }
   }
@@ -131,6 +140,6 @@ void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const Ti
 template void blend_backward<double>(const GaussianView<double>&, const Projected<double>&,
                                      const TileBins&, const CameraParams<double>&, bool,
                                      const raster::SemanticPixelSet&, const Image<double>&, const Image<int32_t>&,
-                                     const GradImages<double>&, std::vector<double>&, int);
+                                     const GradImages<double>&, BlendRecords<double>&, int);
 
 }  // namespace hierslam::cpu

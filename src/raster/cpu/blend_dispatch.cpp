@@ -19,7 +19,7 @@ namespace hierslam::cpu {
   void backward(const GaussianView<float>&, const Projected<float>&, const TileBins&,          \
                 const CameraParams<float>&, bool, const raster::SemanticPixelSet&,             \
                 const Image<float>&, const Image<int32_t>&, const GradImages<float>&,          \
-                std::vector<float>&, int);                                                     \
+                BlendRecords<float>&, int);                                                    \
   }
 HS_DECLARE_VARIANT(sse2)
 #if HS_HAVE_X86_VARIANTS
@@ -99,7 +99,7 @@ void blend_backward<float>(const GaussianView<float>& g, const Projected<float>&
                            const TileBins& bins, const CameraParams<float>& cam,
                            bool semantics_rendered, const raster::SemanticPixelSet& semantic_pixels,
                            const Image<float>& final_T, const Image<int32_t>& last_index,
-                           const GradImages<float>& grad, std::vector<float>& records,
+                           const GradImages<float>& grad, BlendRecords<float>& records,
                            int threads) {
   current()->backward(g, proj, bins, cam, semantics_rendered, semantic_pixels, final_T, last_index,
                       grad, records, threads);

@@ -546,10 +546,14 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
                                 const TileBins& bins, const CameraParams<float>& cam, int DS,
                                 const std::vector<int32_t>* tile_list, const Image<float>& final_T,
                                 const Image<int32_t>& last_index, const GradImages<float>& grad, bool has_color, bool has_depth,
-                                bool has_sil, std::vector<float>& records, int threads) {
+                                bool has_sil, BlendRecords<float>& records, int threads) {
   const int W = cam.width, H = cam.height, tiles_x = cam.tiles_x();
   const int tiles = tile_list ? int(tile_list->size()) : tiles_x * cam.tiles_y();
-  const int RW = record_width(g.semantic_dims);
+  // With semantics (kSB != 0) every tile here is in the semantic pixel set: every slot of it
+  // has a semantic row.
+  const auto semantic_row = [&](uint32_t slot) {
+    return records.semantics.data() + size_t(records.semantic_row[slot]) * size_t(DS);
+  };
   const size_t sem_values = size_t(g.semantic_dims) * g.count;
 
 #pragma omp parallel num_threads(threads)
@@ -611,8 +615,9 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
       // Keys past every pixel's last contributor touch nothing: their records are zero.
       const uint64_t live_end = begin + std::min<uint64_t>(end - begin, uint64_t(tile_last));
       for (uint64_t k = live_end; k < end; ++k) {
-        float* rec = &records[size_t(bins.slots[k]) * RW];
-        std::fill(rec, rec + RW, 0.f);
+        float* rec = &records.fixed[size_t(bins.slots[k]) * kRecordFixed];
+        std::fill(rec, rec + kRecordFixed, 0.f);
+        if constexpr (kSB != 0) std::fill_n(semantic_row(bins.slots[k]), DS, 0.f);
       }
 
       for (uint64_t k = live_end; k-- > begin;) {
@@ -629,7 +634,8 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
         }
         const uint32_t slot = bins.slots[k];
         const uint32_t gi = bins.slot_owner[slot];
-        float* rec = &records[size_t(slot) * RW];
+        float* rec = &records.fixed[size_t(slot) * kRecordFixed];
+        float* rs = kSB != 0 ? semantic_row(slot) : nullptr;
         const int32_t key_position = int32_t(k - begin);  // contributes where position < last
         const ri position = rsplat_i(key_position);
         // Strips outside the box, and rows whose pixels all stopped before this key, need no
@@ -643,7 +649,8 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
           any_rows |= range[s].y0 <= range[s].y1;
         }
         if (!any_rows) {
-          std::fill(rec, rec + RW, 0.f);
+          std::fill(rec, rec + kRecordFixed, 0.f);
+          if constexpr (kSB != 0) std::fill_n(rs, DS, 0.f);
           continue;
         }
         const KeyGaussian kg = key_gaussian(g, proj, gi);
@@ -726,7 +733,8 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
 
         // Each slot is written exactly once.
         if (!touched) {
-          std::fill(rec, rec + RW, 0.f);
+          std::fill(rec, rec + kRecordFixed, 0.f);
+          if constexpr (kSB != 0) std::fill_n(rs, DS, 0.f);
           continue;
         }
         rec[kRecordMean2d + 0] = sum_register(acc_mx);
@@ -739,12 +747,10 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
         rec[kRecordColor + 1] = sum_register(acc_g);
         rec[kRecordColor + 2] = sum_register(acc_b);
         rec[kRecordDepth] = sum_register(acc_z);
-        float* rs = rec + kRecordSemantics;
         if constexpr (kSB != 0) {
           for (int b = 0; b + 1 < SB; ++b) std::memcpy(rs + 16 * b, &acc_sem[b], sizeof(vf));
           for (int d = 16 * (SB - 1); d < DS; ++d) rs[d] = acc_sem[SB - 1][d - 16 * (SB - 1)];
         }
-        std::fill(rs + DS, rec + RW, 0.f);  // channels without a gradient
       }
     }
   }
@@ -755,7 +761,7 @@ inline void blend_backward_tiles(const GaussianView<float>& g, const Projected<f
                                  const TileBins& bins, const CameraParams<float>& cam, int DS,
                                  const std::vector<int32_t>* tile_list, const Image<float>& final_T,
                                  const Image<int32_t>& last_index, const GradImages<float>& grad, bool has_color,
-                                 bool has_depth, bool has_sil, std::vector<float>& records, int threads) {
+                                 bool has_depth, bool has_sil, BlendRecords<float>& records, int threads) {
 #define HS_BACKWARD(kSB)                                                                            \
   return blend_backward_impl<kSB>(g, proj, bins, cam, DS, tile_list, final_T, last_index, grad, has_color, \
                                   has_depth, has_sil, records, threads)
@@ -774,14 +780,18 @@ inline void blend_backward_rows(const GaussianView<float>& g, const Projected<fl
                                 const TileBins& bins, const CameraParams<float>& cam,
                                 bool semantics_rendered, const raster::SemanticPixelSet& semantic_pixels,
                                 const Image<float>& final_T, const Image<int32_t>& last_index,
-                                const GradImages<float>& grad, std::vector<float>& records,
+                                const GradImages<float>& grad, BlendRecords<float>& records,
                                 int threads) {
   const int D = semantics_rendered ? g.semantic_dims : 0;
   const auto present = [](const Image<float>* im) { return im && !im->empty(); };
   const bool has_color = present(grad.color), has_depth = present(grad.depth),
              has_sil = present(grad.silhouette), has_sem = D && present(grad.semantics);
   const int DS = has_sem ? D : 0;  // semantic channels with a gradient
-  records.resize(bins.keys.size() * size_t(record_width(g.semantic_dims)));
+  records.fixed.resize(bins.keys.size() * size_t(kRecordFixed));
+  records.semantic_dims = DS;
+  const size_t semantic_rows =
+      DS ? assign_semantic_rows(proj, bins, cam, semantic_pixels, records.semantic_row, threads) : 0;
+  records.semantics.resize(semantic_rows * size_t(DS));
   if (DS && !semantic_pixels.every_pixel()) {  // the set's tiles with semantics, the others without
     const TileSplit split = split_tiles(semantic_pixels, cam.tiles_x() * cam.tiles_y());
     blend_backward_tiles(g, proj, bins, cam, DS, &split.in, final_T, last_index, grad, has_color, has_depth,
@@ -805,7 +815,7 @@ void backward(const GaussianView<float>& g, const Projected<float>& proj, const 
               const CameraParams<float>& cam, bool semantics_rendered,
               const raster::SemanticPixelSet& semantic_pixels, const Image<float>& final_T,
               const Image<int32_t>& last_index, const GradImages<float>& grad,
-              std::vector<float>& records, int threads) {
+              BlendRecords<float>& records, int threads) {
   blend_backward_rows(g, proj, bins, cam, semantics_rendered, semantic_pixels, final_T, last_index,
                       grad, records, threads);
 }

@@ -146,7 +146,7 @@ class CpuRasterizer final : public Rasterizer {
 
  private:
   std::shared_ptr<CpuState> spare_;
-  std::vector<float> records_;
+  cpu::BlendRecords<float> records_;
   std::vector<float> tangents_;
 };
 

@@ -36,13 +36,13 @@ template <typename S>
 void render_backward(const GaussianView<S>& g, const CameraParams<S>& cam,
                      const ForwardState<S>& state, const Image<S>& final_T,
                      const Image<int32_t>& last_index, const GradImages<S>& grad,
-                     ParamGradients<S>& out, int threads, std::vector<S>* records_scratch) {
-  // One record per key slot; a caller that renders every frame passes its buffer to keep.
-  std::vector<S> local;
-  std::vector<S>& records = records_scratch ? *records_scratch : local;
+                     ParamGradients<S>& out, int threads, BlendRecords<S>* records_scratch) {
+  // One record per key slot; a caller that renders every frame passes its buffers to keep.
+  BlendRecords<S> local;
+  BlendRecords<S>& records = records_scratch ? *records_scratch : local;
   // Without rendered semantic channels their gradient is zero: the records and the reduction
-  // then see a map without embeddings (records of 10 values, not 10 + D), so that tracking on
-  // a semantic map costs what it costs on a plain one. out.semantics stays empty.
+  // then see a map without embeddings (no semantic rows), so that tracking on a semantic map
+  // costs what it costs on a plain one. out.semantics stays empty.
   GaussianView<S> view = g;
   if (!state.semantics_rendered) view.semantic_dims = 0, view.semantics = nullptr;
   auto t0 = Clock::now();
@@ -62,7 +62,7 @@ void render_backward(const GaussianView<S>& g, const CameraParams<S>& cam,
   template void render_backward<S>(const GaussianView<S>&, const CameraParams<S>&,            \
                                    const ForwardState<S>&, const Image<S>&,                   \
                                    const Image<int32_t>&, const GradImages<S>&,               \
-                                   ParamGradients<S>&, int, std::vector<S>*);
+                                   ParamGradients<S>&, int, BlendRecords<S>*);
 HS_INSTANTIATE(float)
 HS_INSTANTIATE(double)
 #undef HS_INSTANTIATE

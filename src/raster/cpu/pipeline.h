@@ -117,12 +117,27 @@ struct GradImages {
   const Image<S>* semantics = nullptr;
 };
 
-/// Per key slot, what blend_backward found: dL/d of the 2D quantities the blend reads.
-/// Layout of one record (10 + D values):
-///   [0,1] mean2d, [2,3,4] conic (A, B, C), [5] opacity, [6,7,8] colour, [9] depth z, [10..] semantics
+/// What blend_backward finds and project_backward sums: per key slot, dL/d of the 2D
+/// quantities the blend read from its Gaussian.
+///
+/// `fixed` holds kRecordFixed values for every key slot:
+///   [0,1] mean2d, [2,3,4] conic (A, B, C), [5] opacity, [6,7,8] colour, [9] depth z
+/// `semantics` holds dL/d(embedding), semantic_dims values a row, only for the slots of the
+/// semantic pixel set's tiles: a slot elsewhere reads no semantic gradient, and with the set at
+/// an eighth of the pixels full-width records were most of the backward pass's memory traffic.
+/// `semantic_row[slot]` is the slot's row, or kNoSemanticRow; rows follow slot order, so a
+/// Gaussian's rows are consecutive (assign_semantic_rows).
 constexpr int kRecordMean2d = 0, kRecordConic = 2, kRecordOpacity = 5, kRecordColor = 6,
-              kRecordDepth = 9, kRecordSemantics = 10;
-inline int record_width(int semantic_dims) { return kRecordSemantics + semantic_dims; }
+              kRecordDepth = 9, kRecordFixed = 10;
+constexpr uint32_t kNoSemanticRow = 0xffffffffu;
+
+template <typename S>
+struct BlendRecords {
+  std::vector<S> fixed;               // K x kRecordFixed
+  int semantic_dims = 0;              // values a semantic row; 0: no semantic gradient
+  std::vector<uint32_t> semantic_row;  // K when semantic_dims > 0
+  std::vector<S> semantics;           // rows x semantic_dims
+};
 
 /// dL/d(parameter) in the map's layout, plus the pose twist (translation first).
 template <typename S>
@@ -150,13 +165,22 @@ void blend_forward(const GaussianView<S>& g, const Projected<S>& proj, const Til
                    const raster::SemanticPixelSet& semantic_pixels, ForwardImages<S>& out,
                    int threads);
 
-/// Fills `records` (K x record_width(D)), one record per key slot (every slot is written).
-/// The semantic gradient is read only at the pixels of `semantic_pixels`.
+/// Numbers the key slots of the tiles in `semantic_pixels` in slot order (`rows[slot]`, the
+/// others kNoSemanticRow) and returns their count. A slot's tile comes from its Gaussian's
+/// pixel box, enumerated as bin_gaussians emits the slots.
+template <typename S>
+size_t assign_semantic_rows(const Projected<S>& proj, const TileBins& bins, const CameraParams<S>& cam,
+                            const raster::SemanticPixelSet& semantic_pixels, std::vector<uint32_t>& rows,
+                            int threads);
+
+/// Fills `records`: every key slot's fixed record and, with a semantic gradient, the semantic
+/// rows of the slots in `semantic_pixels`' tiles (each written once). The semantic gradient is
+/// read only at the pixels of `semantic_pixels`.
 template <typename S>
 void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const TileBins& bins,
                     const CameraParams<S>& cam, bool semantics_rendered,
                     const raster::SemanticPixelSet& semantic_pixels, const Image<S>& final_T, const Image<int32_t>& last_index,
-                    const GradImages<S>& grad, std::vector<S>& records, int threads);
+                    const GradImages<S>& grad, BlendRecords<S>& records, int threads);
 
 // The float blends are the row-vectorized kernels of blend_rows.h (blend_dispatch.cpp); the
 // templates in blend_forward.cpp / blend_backward.cpp are the scalar double versions.
@@ -168,13 +192,13 @@ template <>
 void blend_backward<float>(const GaussianView<float>&, const Projected<float>&, const TileBins&,
                            const CameraParams<float>&, bool, const raster::SemanticPixelSet&,
                            const Image<float>&,
-                           const Image<int32_t>&, const GradImages<float>&, std::vector<float>&,
+                           const Image<int32_t>&, const GradImages<float>&, BlendRecords<float>&,
                            int);
 
 /// Sums each Gaussian's records (in key-slot order) and chains them through the projection.
 template <typename S>
 void project_backward(const GaussianView<S>& g, const Projected<S>& proj, const TileBins& bins,
-                      const CameraParams<S>& cam, const std::vector<S>& records,
+                      const CameraParams<S>& cam, const BlendRecords<S>& records,
                       ParamGradients<S>& out, int threads);
 
 // ---- the whole passes ----------------------------------------------------------------------
@@ -199,7 +223,7 @@ template <typename S>
 void render_backward(const GaussianView<S>& g, const CameraParams<S>& cam,
                      const ForwardState<S>& state, const Image<S>& final_T,
                      const Image<int32_t>& last_index, const GradImages<S>& grad,
-                     ParamGradients<S>& out, int threads, std::vector<S>* records = nullptr);
+                     ParamGradients<S>& out, int threads, BlendRecords<S>* records = nullptr);
 
 /// The forward-mode pose pass (pose_jacobian.cpp): per pixel, d(r, g, b, depth, silhouette)/dxi
 /// for the left update T_cw <- exp(xi^) T_cw at xi = 0 (translation first), after a forward

@@ -1,5 +1,5 @@
 // Stage 8: sum each Gaussian's per-slot records in slot order (a fixed order: the result does
-// not depend on threads), then chain through the projection to the map parameters, and reduce
+// not depend on threads; its semantic rows, where its slots have them, likewise), then chain through the projection to the map parameters, and reduce
 // the camera-space gradients to the pose twist in fixed chunks.
 #include <algorithm>
 #include <cmath>
@@ -11,11 +11,11 @@ namespace hierslam::cpu {
 
 template <typename S>
 void project_backward(const GaussianView<S>& g, const Projected<S>& proj, const TileBins& bins,
-                      const CameraParams<S>& cam, const std::vector<S>& records,
+                      const CameraParams<S>& cam, const BlendRecords<S>& records,
                       ParamGradients<S>& out, int threads) {
   const size_t N = g.count;
   const int D = g.semantic_dims;
-  const int RW = record_width(D);
+  const int DR = records.semantic_dims;  // D, or 0 without a semantic gradient (zero then)
   out.means.assign(3 * N, S(0));
   out.log_radii.assign(N, S(0));
   out.colors.assign(3 * N, S(0));
@@ -25,18 +25,22 @@ void project_backward(const GaussianView<S>& g, const Projected<S>& proj, const 
 
 #pragma omp parallel num_threads(threads)
   {
-    std::vector<S> sum(RW);
+    std::vector<S> sum(kRecordFixed), sum_sem(static_cast<size_t>(DR));
 #pragma omp for schedule(static)
     for (long long ii = 0; ii < static_cast<long long>(N); ++ii) {
       const size_t i = static_cast<size_t>(ii);
       if (!proj.tiles_touched[i]) continue;
       std::fill(sum.begin(), sum.end(), S(0));
+      std::fill(sum_sem.begin(), sum_sem.end(), S(0));
       for (uint64_t slot = bins.offsets[i]; slot < bins.offsets[i + 1]; ++slot) {
-        const S* r = &records[slot * RW];
-        for (int k = 0; k < RW; ++k) sum[k] += r[k];
+        const S* r = &records.fixed[slot * kRecordFixed];
+        for (int k = 0; k < kRecordFixed; ++k) sum[k] += r[k];
+        if (!DR || records.semantic_row[slot] == kNoSemanticRow) continue;
+        const S* rs = &records.semantics[size_t(records.semantic_row[slot]) * size_t(DR)];
+        for (int d = 0; d < DR; ++d) sum_sem[d] += rs[d];
       }
       for (int ch = 0; ch < 3; ++ch) out.colors[3 * i + ch] = sum[kRecordColor + ch];
-      for (int d = 0; d < D; ++d) out.semantics[size_t(D) * i + d] = sum[kRecordSemantics + d];
+      for (int d = 0; d < DR; ++d) out.semantics[size_t(D) * i + d] = sum_sem[d];
       out.opacity_logits[i] = vjp::sigmoid(proj.opacity[i], sum[kRecordOpacity]);
 
       const S x = proj.p_cam[3 * i], y = proj.p_cam[3 * i + 1], z = proj.p_cam[3 * i + 2];
@@ -82,9 +86,9 @@ void project_backward(const GaussianView<S>& g, const Projected<S>& proj, const 
 
 template void project_backward<float>(const GaussianView<float>&, const Projected<float>&,
                                       const TileBins&, const CameraParams<float>&,
-                                      const std::vector<float>&, ParamGradients<float>&, int);
+                                      const BlendRecords<float>&, ParamGradients<float>&, int);
 template void project_backward<double>(const GaussianView<double>&, const Projected<double>&,
                                        const TileBins&, const CameraParams<double>&,
-                                       const std::vector<double>&, ParamGradients<double>&, int);
+                                       const BlendRecords<double>&, ParamGradients<double>&, int);
 
 }  // namespace hierslam::cpu

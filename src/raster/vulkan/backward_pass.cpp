@@ -107,7 +107,8 @@ void BackwardPass::record_blend(Batch& b, VulkanState& s, const DeviceGradInput&
                 std::to_string(kMinRecordSubgroup) + " invocations; '" + ctx_->info().name +
                 "' has " + std::to_string(ctx_->info().subgroup_size));
   deterministic_ = deterministic;
-  const size_t N = s.N, RW = size_t(cpu::record_width(D));
+  // A record: the CPU's fixed part, then the D semantic values (blend_backward.comp).
+  const size_t N = s.N, RW = size_t(cpu::kRecordFixed + D);
   const bool has_sem = s.semantics_rendered && grad.semantics;
 
   BlendBackwardPush bp{};
