@@ -16,7 +16,9 @@ size_t assign_semantic_rows(const Projected<S>& proj, const TileBins& bins, cons
     for (size_t slot = 0; slot < K; ++slot) rows[slot] = uint32_t(slot);
     return K;
   }
-  const int tiles_x = cam.tiles_x();
+  const int tiles_x = cam.tiles_x(), tiles = tiles_x * cam.tiles_y();
+  std::vector<uint32_t> tile_in_set(static_cast<size_t>(tiles));  // the set's test once per tile, not per slot
+  for (int t = 0; t < tiles; ++t) tile_in_set[size_t(t)] = semantic_pixels.contains_tile(uint32_t(t));
   // Pass 1, per Gaussian: 1 where the slot's tile is in the set. Slots run over the pixel
   // box's tiles row by row, as bin_gaussians emitted them.
 #pragma omp parallel for num_threads(threads) schedule(static)
@@ -27,11 +29,16 @@ size_t assign_semantic_rows(const Projected<S>& proj, const TileBins& bins, cons
     uint64_t slot = bins.offsets[i];
     for (int ty = box[1] / HS_TILE_SIZE; ty <= box[3] / HS_TILE_SIZE; ++ty)
       for (int tx = box[0] / HS_TILE_SIZE; tx <= box[2] / HS_TILE_SIZE; ++tx, ++slot)
-        rows[slot] = semantic_pixels.contains_tile(uint32_t(ty * tiles_x + tx)) ? 1u : 0u;
+        rows[slot] = tile_in_set[size_t(ty * tiles_x + tx)];
   }
-  // Pass 2: the flags' running count gives the rows (a serial pass over K: ~1 ms a million).
+  // Pass 2: the flags' running count gives the rows; without a branch, which a set of random
+  // tiles would mispredict at every other flag change.
   uint32_t next = 0;
-  for (size_t slot = 0; slot < K; ++slot) rows[slot] = rows[slot] ? next++ : kNoSemanticRow;
+  for (size_t slot = 0; slot < K; ++slot) {
+    const uint32_t in = rows[slot];
+    rows[slot] = in ? next : kNoSemanticRow;
+    next += in;
+  }
   return next;
 }
 
