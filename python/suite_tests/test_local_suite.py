@@ -10,13 +10,13 @@ import time
 
 import pytest
 
-from conftest import (SRC, read_status, run_cli, suite_command, suite_doc,
+from conftest import (REPO, SRC, read_status, run_cli, suite_command, suite_doc,
                       write_suite)
 
 from hierslam_suite.engines import split_threads
 from hierslam_suite.results import TABLE_METRICS
 from hierslam_suite.runs import expand_runs
-from hierslam_suite.schema import load_suite
+from hierslam_suite.schema import load_suite, parse_suite
 
 RUN_NAMES = [
     "replica-room0.gn.none.cpu", "replica-room0.gn.hier-replica.cpu",
@@ -24,6 +24,26 @@ RUN_NAMES = [
     "replica-room1.gn.none.cpu", "replica-room1.gn.hier-replica.cpu",
     "replica-room1.adam.none.cpu", "replica-room1.adam.hier-replica.cpu",
 ]
+
+
+@pytest.mark.parametrize("name, runs", [("replica_table.json", 144), ("synth_small.json", None)])
+def test_shipped_suites_parse(tmp_path, name, runs):
+    # The suite files in configs/suites/: every key valid, their configs and trees found beside
+    # them. Their data folders are stood in for by empty sequence folders (the check reads no
+    # frame), so that no dataset download is needed.
+    path = os.path.join(REPO, "configs", "suites", name)
+    with open(path) as f:
+        doc = json.load(f)
+    for i, entry in enumerate(doc["datasets"]):
+        root = tmp_path / f"data{i}"
+        for seq in entry["sequences"]:
+            (root / seq).mkdir(parents=True)
+        entry["data_root"] = str(root)
+    suite = parse_suite(doc, path)
+    expanded = expand_runs(suite)
+    assert len({r.name for r in expanded}) == len(expanded)
+    if runs is not None:  # the count its description gives
+        assert len(expanded) == runs and f"({runs} runs)" in doc["description"]
 
 
 def test_product_names_every_run(workspace, binaries):
