@@ -5,13 +5,15 @@
 //   bin_gaussians       exclusive scan -> emit (tile | depth) keys -> radix sort
 //                       -> tile ranges                                           (bin.cpp)
 //   blend_forward       per tile, front to back                                  (blend_forward.cpp)
+//   assign_semantic_rows  numbers the keys of the semantic pixel set's tiles     (semantic_rows.cpp)
 //   blend_backward      per tile, back to front, one gradient record per key     (blend_backward.cpp)
 //   project_backward    records -> per Gaussian, through the projection to the
 //                       map parameters and the pose                              (project_backward.cpp)
 //
-// The shaders of the Vulkan backend have the same stages and buffers. Every stage is a
-// template over the scalar type: float is the engine, double serves the finite-difference
-// tests. Projection, binning and project_backward are the same code for both, so what the
+// The shaders of the Vulkan backend have the same stages and buffers, but no
+// assign_semantic_rows: a device record holds its semantic values (see BlendRecords). Every
+// stage is a template over the scalar type: float is the engine, double serves the
+// finite-difference tests. Projection, binning and project_backward are the same code for both, so what the
 // tests prove holds for the float path; the float blends are the row-vectorised kernels of
 // blend_rows.h (below), tested against the double templates in every SIMD variant.
 #include <cstdint>
