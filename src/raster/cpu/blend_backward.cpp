@@ -35,7 +35,7 @@ void blend_backward(const GaussianView<S>& g, const Projected<S>& proj, const Ti
   records.fixed.resize(bins.keys.size() * size_t(kRecordFixed));
   records.semantic_dims = has_sem_grad ? D : 0;
   const size_t semantic_rows =
-      has_sem_grad ? assign_semantic_rows(proj, bins, cam, semantic_pixels, records.semantic_row, threads) : 0;
+      has_sem_grad ? assign_semantic_rows(bins, cam, semantic_pixels, records.semantic_row, threads) : 0;
   records.semantics.resize(semantic_rows * size_t(records.semantic_dims));
 
 #pragma omp parallel num_threads(threads)

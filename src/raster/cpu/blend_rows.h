@@ -551,7 +551,7 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
   const int tiles = tile_list ? int(tile_list->size()) : tiles_x * cam.tiles_y();
   // With semantics (kSB != 0) every tile here is in the semantic pixel set: every slot of it
   // has a semantic row.
-  const auto semantic_row = [&](uint32_t slot) {
+  const auto semantic_record = [&](uint32_t slot) {
     return records.semantics.data() + size_t(records.semantic_row[slot]) * size_t(DS);
   };
   const size_t sem_values = size_t(g.semantic_dims) * g.count;
@@ -617,7 +617,7 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
       for (uint64_t k = live_end; k < end; ++k) {
         float* rec = &records.fixed[size_t(bins.slots[k]) * kRecordFixed];
         std::fill(rec, rec + kRecordFixed, 0.f);
-        if constexpr (kSB != 0) std::fill_n(semantic_row(bins.slots[k]), DS, 0.f);
+        if constexpr (kSB != 0) std::fill_n(semantic_record(bins.slots[k]), DS, 0.f);
       }
 
       for (uint64_t k = live_end; k-- > begin;) {
@@ -635,7 +635,7 @@ inline void blend_backward_impl(const GaussianView<float>& g, const Projected<fl
         const uint32_t slot = bins.slots[k];
         const uint32_t gi = bins.slot_owner[slot];
         float* rec = &records.fixed[size_t(slot) * kRecordFixed];
-        float* rs = kSB != 0 ? semantic_row(slot) : nullptr;
+        float* rs = kSB != 0 ? semantic_record(slot) : nullptr;
         const int32_t key_position = int32_t(k - begin);  // contributes where position < last
         const ri position = rsplat_i(key_position);
         // Strips outside the box, and rows whose pixels all stopped before this key, need no
@@ -790,7 +790,7 @@ inline void blend_backward_rows(const GaussianView<float>& g, const Projected<fl
   records.fixed.resize(bins.keys.size() * size_t(kRecordFixed));
   records.semantic_dims = DS;
   const size_t semantic_rows =
-      DS ? assign_semantic_rows(proj, bins, cam, semantic_pixels, records.semantic_row, threads) : 0;
+      DS ? assign_semantic_rows(bins, cam, semantic_pixels, records.semantic_row, threads) : 0;
   records.semantics.resize(semantic_rows * size_t(DS));
   if (DS && !semantic_pixels.every_pixel()) {  // the set's tiles with semantics, the others without
     const TileSplit split = split_tiles(semantic_pixels, cam.tiles_x() * cam.tiles_y());

@@ -168,10 +168,9 @@ void blend_forward(const GaussianView<S>& g, const Projected<S>& proj, const Til
                    int threads);
 
 /// Numbers the key slots of the tiles in `semantic_pixels` in slot order (`rows[slot]`, the
-/// others kNoSemanticRow) and returns their count. A slot's tile comes from its Gaussian's
-/// pixel box, enumerated as bin_gaussians emits the slots.
+/// others kNoSemanticRow) and returns their count. A slot's tile is its sorted key's.
 template <typename S>
-size_t assign_semantic_rows(const Projected<S>& proj, const TileBins& bins, const CameraParams<S>& cam,
+size_t assign_semantic_rows(const TileBins& bins, const CameraParams<S>& cam,
                             const raster::SemanticPixelSet& semantic_pixels, std::vector<uint32_t>& rows,
                             int threads);
 

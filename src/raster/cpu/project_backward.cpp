@@ -1,6 +1,7 @@
 // Stage 8: sum each Gaussian's per-slot records in slot order (a fixed order: the result does
-// not depend on threads; its semantic rows, where its slots have them, likewise), then chain through the projection to the map parameters, and reduce
-// the camera-space gradients to the pose twist in fixed chunks.
+// not depend on threads; its semantic rows, where its slots have them, likewise), then chain
+// through the projection to the map parameters, and reduce the camera-space gradients to the
+// pose twist in fixed chunks.
 #include <algorithm>
 #include <cmath>
 
